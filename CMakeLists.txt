@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.25)
+
+# C is enabled because SUNDIALS' CMake config probes for OpenMP in C (shared/PACKAGES.md).
+project(qusi_dem VERSION 0.1.0 DESCRIPTION "QuSI-DEM sea-ice discrete element testbed"
+        LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(QUSI_WERROR "Treat compiler warnings as errors" OFF)
+option(QUSI_BUILD_TESTS "Build the test suite" ON)
+option(QUSI_BUILD_BENCH "Build the benchmarks" ON)
+
+include(cmake/QusiWarnings.cmake)
+include(cmake/QusiVersion.cmake)
+
+# Dependencies: Debian 12 packages only (scripts/install-deps.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode nvecserial sunmatrixdense sunlinsoldense)
+find_package(box2d 2.4 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+find_package(tomlplusplus 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# Every target includes from the repository root: #include "core/geom/polygon.hpp".
+# Layers point downwards only (DESIGN.md): geom <- contact <- core <- integrators <- verification,
+# cases, reports <- app.
+add_subdirectory(core)
+add_subdirectory(contact)
+add_subdirectory(core/model)
+add_subdirectory(integrators)
+add_subdirectory(cases)
+add_subdirectory(verification)
+add_subdirectory(reports)
+add_subdirectory(app)
+
+if(QUSI_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  find_package(rapidcheck REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(QUSI_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,20 @@
+// Subcommand registry: each cmd_*.cpp defines one register_* function that adds its CLI11
+// subcommand and, when that subcommand is chosen, sets the action to run.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace qusi::app {
+
+struct Commands {
+  std::function<int()> action;  ///< set by the parsed subcommand's callback
+  int run() const { return action ? action() : 0; }
+};
+
+void register_check_elements(CLI::App& app, Commands& commands);
+
+/// Adds every subcommand (one line each in commands.cpp).
+void register_commands(CLI::App& app, Commands& commands);
+
+}  // namespace qusi::app

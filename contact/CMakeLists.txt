@@ -1,0 +1,3 @@
+qusi_library(qusi_contact
+  SOURCES registry.cpp
+  DEPS qusi_geom)

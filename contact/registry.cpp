@@ -1,0 +1,2 @@
+// Filled by the contact-law registry (contact/registry.hpp).
+namespace qusi::contact {}

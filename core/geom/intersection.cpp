@@ -1,0 +1,173 @@
+#include "core/geom/intersection.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+namespace qusi::geom {
+namespace {
+
+// Distances below kRelTol * (size of the pair) count as zero: a point that close to a side lies on
+// it. 1e-12 is ~1e4 ulps of the coordinates (computed relative to a local origin), far above
+// rounding in the signed distances and far below any physical overlap.
+constexpr double kRelTol = 1e-12;
+
+struct Ring {
+  int n = 0;
+  std::array<Vec2, kMaxClipVertices> v;
+  std::array<SideSource, kMaxClipVertices> s;
+  std::array<std::int8_t, kMaxClipVertices> idx;
+
+  void emit(const Vec2& x, SideSource src, std::int8_t index, double eps) noexcept {
+    if (n > 0 && (x - v[n - 1]).cwiseAbs().maxCoeff() <= eps) {
+      // Zero-length side: keep the earlier vertex, which now starts the later side.
+      s[n - 1] = src;
+      idx[n - 1] = index;
+      return;
+    }
+    v[n] = x;
+    s[n] = src;
+    idx[n] = index;
+    ++n;
+  }
+};
+
+}  // namespace
+
+bool separated(PolygonView p, PolygonView q) noexcept {
+  const auto outside_all = [](PolygonView a, PolygonView b) {
+    const std::size_t na = a.size();
+    for (std::size_t i = 0; i < na; ++i) {
+      const Vec2 o = a[i];
+      const Vec2 e = a[(i + 1) % na] - o;
+      bool all_out = true;
+      for (const Vec2& v : b) {
+        if (cross(e, v - o) > 0.0) {
+          all_out = false;
+          break;
+        }
+      }
+      if (all_out) return true;
+    }
+    return false;
+  };
+  return outside_all(p, q) || outside_all(q, p);
+}
+
+void intersect_convex(PolygonView p, PolygonView q, Intersection& out) noexcept {
+  out.n = 0;
+  out.area_m2 = 0.0;
+  out.q_inside_p = out.p_inside_q = false;
+  out.n_chords = 0;
+  out.n_crossings = 0;
+  if (p.size() < 3 || q.size() < 3) return;
+
+  // Work relative to a local origin so that the tolerance is relative to the pair's size.
+  const Vec2 origin = p[0];
+  double size = 0.0;
+  for (const Vec2& v : p) size = std::max(size, (v - origin).cwiseAbs().maxCoeff());
+  for (const Vec2& v : q) size = std::max(size, (v - origin).cwiseAbs().maxCoeff());
+  const double eps = kRelTol * size;
+
+  Ring cur;
+  cur.n = static_cast<int>(q.size());
+  for (int j = 0; j < cur.n; ++j) {
+    cur.v[j] = q[j] - origin;
+    cur.s[j] = SideSource::q;
+    cur.idx[j] = static_cast<std::int8_t>(j);
+  }
+
+  std::array<double, kMaxClipVertices> d;
+  std::array<int, kMaxClipVertices> cls;  // +1 inside, 0 on the line, -1 outside
+  Ring next;
+  const int np = static_cast<int>(p.size());
+  for (int i = 0; i < np; ++i) {
+    const Vec2 a = p[i] - origin;
+    const Vec2 e = p[(i + 1) % np] - p[i];
+    const double inv_len = 1.0 / e.norm();
+    int n_out = 0;
+    for (int k = 0; k < cur.n; ++k) {
+      d[k] = cross(e, cur.v[k] - a) * inv_len;
+      cls[k] = d[k] > eps ? 1 : (d[k] < -eps ? -1 : 0);
+      n_out += cls[k] < 0;
+    }
+    if (n_out == cur.n) return;  // Q (as clipped so far) lies outside this side: no overlap
+    const auto side = static_cast<std::int8_t>(i);
+    next.n = 0;
+    for (int k = 0; k < cur.n; ++k) {
+      const int kn = (k + 1) % cur.n;
+      if (cls[k] >= 0) {
+        if (cls[kn] >= 0) {
+          SideSource src = cur.s[k];
+          // A side running along this clip line, with the kept region on its left: shared.
+          if (cls[k] == 0 && cls[kn] == 0 && src == SideSource::q) src = SideSource::both;
+          next.emit(cur.v[k], src, cur.idx[k], eps);
+        } else if (cls[k] > 0) {
+          next.emit(cur.v[k], cur.s[k], cur.idx[k], eps);
+          const double t = d[k] / (d[k] - d[kn]);
+          next.emit(cur.v[k] + t * (cur.v[kn] - cur.v[k]), SideSource::p, side, eps);
+        } else {
+          next.emit(cur.v[k], SideSource::p, side, eps);
+        }
+      } else if (cls[kn] > 0) {
+        const double t = d[k] / (d[k] - d[kn]);
+        next.emit(cur.v[k] + t * (cur.v[kn] - cur.v[k]), cur.s[k], cur.idx[k], eps);
+      }
+    }
+    if (next.n >= 2 && (next.v[next.n - 1] - next.v[0]).cwiseAbs().maxCoeff() <= eps) --next.n;
+    if (next.n < 3) return;
+    std::swap(cur, next);
+  }
+
+  const double area = signed_area({cur.v.data(), static_cast<std::size_t>(cur.n)});
+  if (area <= eps * size) return;  // a sliver thinner than the tolerance: touching, not overlap
+
+  out.n = cur.n;
+  out.area_m2 = area;
+  bool any_p = false, any_q = false;
+  for (int k = 0; k < cur.n; ++k) {
+    out.vertex[k] = cur.v[k] + origin;
+    out.side_source[k] = cur.s[k];
+    out.side_index[k] = cur.idx[k];
+    any_p = any_p || cur.s[k] != SideSource::q;
+    any_q = any_q || cur.s[k] != SideSource::p;
+  }
+  out.q_inside_p = !any_p;
+  out.p_inside_q = !any_q;
+
+  const int n = out.n;
+  for (int k = 0; k < n; ++k) {
+    const int kp = (k + n - 1) % n;
+    if (out.side_source[k] != out.side_source[kp]) out.crossing[out.n_crossings++] = out.vertex[k];
+  }
+  if (out.q_inside_p) return;  // no chord: the caller reports containment
+
+  // Chords: maximal runs of Q sides, starting the scan just after a non-Q side.
+  int start = 0;
+  while (out.side_source[start] == SideSource::q) ++start;
+  for (int m = 0; m < n; ++m) {
+    const int k = (start + m) % n;
+    const SideSource s = out.side_source[k];
+    if (s == SideSource::both) {
+      out.chord[out.n_chords++] = {out.vertex[k], out.vertex[(k + 1) % n], 0.5};
+    } else if (s == SideSource::q) {
+      const int kprev = (k + n - 1) % n;
+      if (out.side_source[kprev] != SideSource::q) {
+        out.chord[out.n_chords++] = {out.vertex[k], out.vertex[(k + 1) % n], 1.0};
+      } else {
+        out.chord[out.n_chords - 1].exit = out.vertex[(k + 1) % n];
+      }
+    }
+  }
+}
+
+Vec2 area_gradient_translation_q(const Intersection& x) noexcept {
+  Vec2 g = Vec2::Zero();
+  for (int c = 0; c < x.n_chords; ++c) {
+    const Vec2 t = x.chord[c].exit - x.chord[c].entry;
+    g += x.chord[c].weight * Vec2(t.y(), -t.x());
+  }
+  return g;
+}
+
+}  // namespace qusi::geom

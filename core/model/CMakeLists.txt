@@ -1,0 +1,5 @@
+qusi_library(qusi_core
+  SOURCES element.cpp ${QUSI_VERSION_FILE}
+  DEPS qusi_geom qusi_contact)
+add_dependencies(qusi_core qusi_version_gen)
+set_source_files_properties(${QUSI_VERSION_FILE} PROPERTIES GENERATED TRUE)

@@ -1,0 +1,42 @@
+# Tests are labelled for ctest: unit, property (RapidCheck), crosscheck (Box2D, Boost.Geometry),
+# verification (physics against analytic references). RapidCheck runs with a pinned seed and 200
+# cases per property unless QUSI_RC_SEED / QUSI_RC_CASES override them; a failure prints its
+# reproduce string.
+set(QUSI_RC_SEED "20261214" CACHE STRING "RapidCheck seed for the property tests")
+set(QUSI_RC_CASES "200" CACHE STRING "RapidCheck cases per property")
+
+function(qusi_test name)
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main)
+  if(ARG_LABEL STREQUAL "property")
+    target_link_libraries(${name} PRIVATE rapidcheck_gtest rapidcheck)
+  endif()
+  qusi_target_warnings(${name})
+  gtest_discover_tests(${name}
+    PROPERTIES LABELS ${ARG_LABEL}
+               ENVIRONMENT "RC_PARAMS=seed=${QUSI_RC_SEED} max_success=${QUSI_RC_CASES} verbose_progress=0"
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB unit_sources CONFIGURE_DEPENDS unit/*.cpp)
+file(GLOB property_sources CONFIGURE_DEPENDS property/*.cpp)
+file(GLOB crosscheck_sources CONFIGURE_DEPENDS crosscheck/*.cpp)
+file(GLOB verification_sources CONFIGURE_DEPENDS verification/*.cpp)
+
+set(QUSI_TEST_DEPS qusi_core qusi_contact qusi_geom)
+if(unit_sources)
+  qusi_test(qusi_unit_tests LABEL unit SOURCES ${unit_sources} DEPS ${QUSI_TEST_DEPS})
+endif()
+if(property_sources)
+  qusi_test(qusi_property_tests LABEL property SOURCES ${property_sources} DEPS ${QUSI_TEST_DEPS})
+endif()
+if(crosscheck_sources)
+  qusi_test(qusi_crosscheck_tests LABEL crosscheck SOURCES ${crosscheck_sources}
+            DEPS ${QUSI_TEST_DEPS} box2d::box2d Boost::headers)
+endif()
+if(verification_sources)
+  qusi_test(qusi_verification_tests LABEL verification SOURCES ${verification_sources}
+            DEPS ${QUSI_TEST_DEPS})
+endif()
