@@ -1,3 +1,3 @@
 qusi_library(qusi_contact
-  SOURCES registry.cpp
+  SOURCES bond.cpp collision.cpp failure.cpp transition.cpp registry.cpp
   DEPS qusi_geom)
