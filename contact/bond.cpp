@@ -77,13 +77,15 @@ BondResult bond_force(const BondSpec& spec, const BondGeometry& g, double durabi
   r.sigma_n_Pa = r.normal_force_N / area;
   r.sigma_s_Pa = -f_sum.dot(s) / area;
 
-  // eq 14: η w_b² (v2 − v1), shared between the corners and taken at the corner points so that
-  // it damps relative rotation too and vanishes for a rigid motion of the pair.
+  // eq 14: η w_b² (v2 − v1), shared between the corners and evaluated at each corner pair's
+  // midpoint, so that it damps relative rotation too, vanishes for a rigid motion of the pair,
+  // and (acting at one point on both elements) conserves angular momentum.
   if (spec.viscosity_N_s_m3 > 0.0) {
     const double c_half = 0.5 * spec.viscosity_N_s_m3 * w * w;
     for (int c = 0; c < 2; ++c) {
-      const Vec2 dv = b2.point_velocity(x2[c]) - b1.point_velocity(x1[c]);
-      r.viscous.add_pair(c_half * dv, x1[c], x2[c], b1, b2);
+      const Vec2 m = 0.5 * (x1[c] + x2[c]);
+      const Vec2 dv = b2.point_velocity(m) - b1.point_velocity(m);
+      r.viscous.add_pair(c_half * dv, m, m, b1, b2);
       r.viscous_power_W += c_half * dv.squaredNorm();
     }
   }
