@@ -1,5 +1,6 @@
 qusi_library(qusi_core
-  SOURCES element.cpp ${QUSI_VERSION_FILE}
-  DEPS qusi_geom qusi_contact)
+  SOURCES element.cpp element_file.cpp bond_detection.cpp ${QUSI_VERSION_FILE}
+  DEPS qusi_geom qusi_contact
+  PRIVATE_DEPS tomlplusplus::tomlplusplus)
 add_dependencies(qusi_core qusi_version_gen)
 set_source_files_properties(${QUSI_VERSION_FILE} PROPERTIES GENERATED TRUE)
