@@ -1,1 +1,9 @@
+# Google Benchmark programs, one per subsystem, named bench_*. They measure; they never assert.
+function(qusi_bench name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE qusi_contact qusi_geom benchmark::benchmark_main)
+  qusi_target_warnings(${name})
+endfunction()
 
+qusi_bench(bench_contact bench_contact.cpp)

@@ -85,13 +85,23 @@ void intersect_convex(PolygonView p, PolygonView q, Intersection& out) noexcept 
     const Vec2 a = p[i] - origin;
     const Vec2 e = p[(i + 1) % np] - p[i];
     const double inv_len = 1.0 / e.norm();
-    int n_out = 0;
+    int n_out = 0, n_on = 0;
     for (int k = 0; k < cur.n; ++k) {
       d[k] = cross(e, cur.v[k] - a) * inv_len;
       cls[k] = d[k] > eps ? 1 : (d[k] < -eps ? -1 : 0);
       n_out += cls[k] < 0;
+      n_on += cls[k] == 0;
     }
     if (n_out == cur.n) return;  // Q (as clipped so far) lies outside this side: no overlap
+    if (n_out == 0) {
+      // Nothing to cut (the usual case for sides far from the overlap); only sides running along
+      // this clip line change their label.
+      for (int k = 0; n_on >= 2 && k < cur.n; ++k) {
+        const int kn = (k + 1) % cur.n;
+        if (cls[k] == 0 && cls[kn] == 0 && cur.s[k] == SideSource::q) cur.s[k] = SideSource::both;
+      }
+      continue;
+    }
     const auto side = static_cast<std::int8_t>(i);
     next.n = 0;
     for (int k = 0; k < cur.n; ++k) {

@@ -1,0 +1,102 @@
+// Per-evaluation cost of the contact laws (issue 3 targets on this machine: bond <= 60 ns,
+// hexagon-hexagon collision <= 400 ns, separated-pair rejection <= 40 ns). Run:
+//   build/release/bench/bench_contact --benchmark_min_time=0.5
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <vector>
+
+#include "contact/bond.hpp"
+#include "contact/collision.hpp"
+#include "contact/failure.hpp"
+
+namespace {
+
+using qusi::geom::Vec2;
+namespace contact = qusi::contact;
+
+std::vector<Vec2> hexagon(const Vec2& c, double side, double phase) {
+  std::vector<Vec2> out;
+  for (int k = 0; k < 6; ++k) {
+    const double a = phase + k * qusi::geom::kPi / 3.0;
+    out.push_back(c + side * Vec2(std::cos(a), std::sin(a)));
+  }
+  return out;
+}
+
+contact::Body body(const Vec2& c) {
+  contact::Body b;
+  b.centroid_m = c;
+  b.velocity_m_s = {0.01, -0.02};
+  b.spin_rad_s = 1e-4;
+  b.inv_mass_per_kg = 1.0 / 9e8;
+  b.inv_inertia_per_kg_m2 = 1.0 / 5e14;
+  return b;
+}
+
+// One bond: corner springs, stresses, energy, viscosity, and the failure check of eq 17-18/27.
+void BM_BondCornerSpringsAndFailure(benchmark::State& state) {
+  const double s = 1000.0;
+  const double ap = s * std::sqrt(3.0) / 2.0;
+  const Vec2 n(std::cos(qusi::geom::kPi / 6), std::sin(qusi::geom::kPi / 6));
+  const auto h1 = hexagon({0, 0}, s, 0.0);
+  const auto h2 = hexagon((2 * ap - 0.01) * n + Vec2(0.003, 0.0), s, qusi::geom::kPi + 1e-6);
+  const contact::BondSide side{1e9, 3.8e8, 1.0, ap};
+  const auto spec = contact::make_bond_spec(side, side, s, 1e3, contact::BondNormal::joint_centric);
+  contact::BondGeometry g{h1[0], h1[1], h2[0], h2[1], body({0, 0}), body(2 * ap * n)};
+  const contact::Strength strength;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(g);
+    const auto r = contact::bond_force(spec, g, 1.0);
+    const auto d = contact::advance_durability(1.0, r.sigma_n_Pa, r.sigma_s_Pa, strength, 0.1);
+    benchmark::DoNotOptimize(r);
+    benchmark::DoNotOptimize(d);
+  }
+}
+BENCHMARK(BM_BondCornerSpringsAndFailure);
+
+// Two hexagons overlapping across a face with friction and damping on.
+void BM_CollisionHexagonHexagon(benchmark::State& state) {
+  const double s = 1000.0;
+  const double ap = s * std::sqrt(3.0) / 2.0;
+  const Vec2 n(std::cos(qusi::geom::kPi / 6), std::sin(qusi::geom::kPi / 6));
+  const Vec2 c2 = (2 * ap - 5.0) * n + Vec2(40.0, -10.0);
+  const auto h1 = hexagon({0, 0}, s, 0.0);
+  const auto h2 = hexagon(c2, s, 0.2);
+  const contact::CollisionSide side{1e9, 1.0, ap, s};
+  auto spec = contact::make_collision_spec(side, side);
+  spec.friction_coefficient = 0.5;
+  spec.viscous_coefficient = 0.1;
+  spec.cap_time_s = 0.1;
+  const contact::CollisionInput in{h1, h2, body({0, 0}), body(c2)};
+  qusi::geom::Intersection x;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(in);
+    const auto r = contact::collision_force(spec, {}, in, x);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["area_m2"] = contact::collision_force(spec, {}, in, x).area_m2;
+}
+BENCHMARK(BM_CollisionHexagonHexagon);
+
+// A pair whose bounding disks overlap but whose outlines do not: rejected by the narrow phase.
+void BM_CollisionRejectSeparatedPair(benchmark::State& state) {
+  const double s = 1000.0;
+  const auto h1 = hexagon({0, 0}, s, 0.0);
+  // Vertex-to-vertex along x with a 10 m gap: disks (radius s) overlap by 1990 m.
+  const Vec2 c2(2 * s + 10.0, 0.0);
+  const auto h2 = hexagon(c2, s, 0.0);
+  const contact::CollisionSide side{1e9, 1.0, s * std::sqrt(3.0) / 2.0, s};
+  const auto spec = contact::make_collision_spec(side, side);
+  const contact::CollisionInput in{h1, h2, body({0, 0}), body(c2)};
+  qusi::geom::Intersection x;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(in);
+    const auto r = contact::collision_force(spec, {}, in, x);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["overlap"] = contact::collision_force(spec, {}, in, x).overlap ? 1 : 0;
+}
+BENCHMARK(BM_CollisionRejectSeparatedPair);
+
+}  // namespace
