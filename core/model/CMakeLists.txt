@@ -1,6 +1,7 @@
 qusi_library(qusi_core
-  SOURCES element.cpp element_file.cpp bond_detection.cpp ${QUSI_VERSION_FILE}
+  SOURCES element.cpp element_file.cpp bond_detection.cpp h5.cpp
+          ${QUSI_VERSION_FILE}
   DEPS qusi_geom qusi_contact
-  PRIVATE_DEPS tomlplusplus::tomlplusplus)
+  PRIVATE_DEPS tomlplusplus::tomlplusplus hdf5::hdf5)
 add_dependencies(qusi_core qusi_version_gen)
 set_source_files_properties(${QUSI_VERSION_FILE} PROPERTIES GENERATED TRUE)
