@@ -1,0 +1,112 @@
+#include "cases/builders.hpp"
+
+#include <array>
+#include <cmath>
+
+#include "cases/lattice.hpp"
+#include "core/geom/gnomonic.hpp"
+#include "core/geom/quaternion.hpp"
+#include "core/geom/sphere.hpp"
+#include "core/model/errors.hpp"
+
+namespace qusi::cases {
+
+namespace {
+
+double get(const BuilderParams& p, std::span<const BuilderParamInfo> info, std::string_view key) {
+  if (auto it = p.find(std::string(key)); it != p.end()) return it->second;
+  for (const auto& row : info) {
+    if (row.name == key) return row.default_value;
+  }
+  return 0.0;
+}
+
+// A row of `count` regular hexagons (flat sides facing along the row) in the gnomonic plane of
+// (lon, lat), centred there; with gap_m = 0 neighbours share a side and bond, with gap_m > 0 they
+// are apart by that distance face to face.
+constexpr std::array kHexRowParams = {
+    BuilderParamInfo{"count", 2, "number of hexagons (>= 1)"},
+    BuilderParamInfo{"side_m", 1000.0, "hexagon side length, m"},
+    BuilderParamInfo{"gap_m", 0.0, "face-to-face gap between neighbours, m (0: bonded)"},
+    BuilderParamInfo{"lon_deg", 0.0, "centre longitude, degrees east"},
+    BuilderParamInfo{"lat_deg", 80.0, "centre latitude, degrees north"},
+    BuilderParamInfo{"thickness_m", 1.0, "ice thickness, m"},
+    BuilderParamInfo{"youngs_modulus_Pa", 1.0e9, "Young's modulus E, Pa"},
+};
+
+model::ElementFile hexagon_row(const BuilderParams& p, double radius_m) {
+  const int count = static_cast<int>(std::lround(get(p, kHexRowParams, "count")));
+  const double s = get(p, kHexRowParams, "side_m");
+  const double gap = get(p, kHexRowParams, "gap_m");
+  if (count < 1) throw InputError("builder hexagon-row: count must be an integer >= 1");
+  if (!(s > 0.0)) throw InputError("builder hexagon-row: side_m must be > 0");
+  if (!(gap >= 0.0)) throw InputError("builder hexagon-row: gap_m must be >= 0");
+  const geom::Quat frame = geom::initial_attitude(
+      geom::unit_from_lonlat({geom::deg_to_rad(get(p, kHexRowParams, "lon_deg")),
+                              geom::deg_to_rad(get(p, kHexRowParams, "lat_deg"))}));
+  const double apothem = 0.5 * std::sqrt(3.0) * s;
+  const double pitch = 2.0 * apothem + gap;
+  model::ElementFile file;
+  file.source = "builder hexagon-row";
+  file.defaults.thickness_m = get(p, kHexRowParams, "thickness_m");
+  file.defaults.youngs_modulus_Pa = get(p, kHexRowParams, "youngs_modulus_Pa");
+  file.defaults.shear_modulus_Pa = file.defaults.youngs_modulus_Pa / 2.6;  // ν = 0.3
+  // Face lines: element k spans [left(k), right(k)]; with no gap, right(k) is computed as
+  // left(k + 1) so that neighbours share their vertices bit for bit and bond.
+  const double x0 = 0.5 * ((count - 1) * pitch + 2.0 * apothem);
+  const auto left = [&](int k) { return k * pitch - x0; };
+  const auto right = [&](int k) { return gap == 0.0 ? left(k + 1) : left(k) + 2.0 * apothem; };
+  for (int k = 0; k < count; ++k) {
+    const double l = left(k), r = right(k), c = 0.5 * (l + r);
+    // Pointy-top hexagon, counter-clockwise from 30°: its flat faces (x = l, x = r) face the row.
+    const std::array<geom::Vec2, 6> verts = {geom::Vec2(r, 0.5 * s), geom::Vec2(c, s),
+                                             geom::Vec2(l, 0.5 * s), geom::Vec2(l, -0.5 * s),
+                                             geom::Vec2(c, -s),      geom::Vec2(r, -0.5 * s)};
+    model::ElementRecord rec;
+    rec.material = file.defaults;
+    for (const geom::Vec2& v : verts) {
+      const geom::LonLat ll = geom::lonlat_from_unit(frame * geom::gnomonic_inverse(v, radius_m));
+      rec.vertices.push_back({geom::rad_to_deg(ll.lon_rad), geom::rad_to_deg(ll.lat_rad)});
+    }
+    file.records.push_back(std::move(rec));
+  }
+  model::validate_element_file(file);
+  return file;
+}
+
+constexpr std::array kBuilders = {
+    BuilderInfo{"hexagon-row", "a row of regular hexagons, bonded (gap 0) or apart", kHexRowParams,
+                &hexagon_row},
+};
+
+}  // namespace
+
+std::span<const BuilderInfo> builders() noexcept {
+  return kBuilders;
+}
+
+model::ElementFile build_elements(std::string_view name, const BuilderParams& params,
+                                  double radius_m) {
+  for (const BuilderInfo& b : kBuilders) {
+    if (b.name != name) continue;
+    for (const auto& [key, value] : params) {
+      bool known = false;
+      for (const auto& row : b.params) known = known || row.name == key;
+      if (!known) {
+        std::string allowed;
+        for (const auto& row : b.params)
+          allowed += (allowed.empty() ? "" : ", ") + std::string(row.name);
+        throw InputError("builder " + std::string(name) + ": unknown parameter '" + key +
+                         "' (allowed: " + allowed + ")");
+      }
+    }
+    return b.build(params, radius_m);
+  }
+  std::string allowed;
+  for (const BuilderInfo& b : kBuilders)
+    allowed += (allowed.empty() ? "" : ", ") + std::string(b.name);
+  throw InputError("unknown element builder '" + std::string(name) + "' (allowed: " + allowed +
+                   ")");
+}
+
+}  // namespace qusi::cases

@@ -1,0 +1,37 @@
+// Named element-set builders for idealised cases (Part II). A builder turns a few numeric
+// parameters into an element file; the case file names it (elements.builder) and passes the
+// parameters (elements.params). Adding a builder is one function and one row in builders.cpp.
+#pragma once
+
+#include <map>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "core/model/element_file.hpp"
+
+namespace qusi::cases {
+
+using BuilderParams = std::map<std::string, double>;
+
+struct BuilderParamInfo {
+  std::string_view name;
+  double default_value;
+  std::string_view meaning;  ///< with unit
+};
+
+struct BuilderInfo {
+  std::string_view name;
+  std::string_view description;
+  std::span<const BuilderParamInfo> params;
+  model::ElementFile (*build)(const BuilderParams& params, double radius_m);
+};
+
+std::span<const BuilderInfo> builders() noexcept;
+
+/// Build by name with parameters checked against the builder's list (unknown names and
+/// parameters are InputErrors naming the nearest valid one); missing parameters take defaults.
+model::ElementFile build_elements(std::string_view name, const BuilderParams& params,
+                                  double radius_m);
+
+}  // namespace qusi::cases

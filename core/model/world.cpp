@@ -1,0 +1,274 @@
+#include "core/model/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "contact/stiffness.hpp"
+#include "core/geom/quaternion.hpp"
+#include "core/model/broad_phase.hpp"
+
+namespace qusi::model {
+
+const char* to_string(Channel c) noexcept {
+  switch (c) {
+    case Channel::wind_work:
+      return "wind_work";
+    case Channel::ocean_work:
+      return "ocean_work";
+    case Channel::slope_work:
+      return "slope_work";
+    case Channel::control_work:
+      return "control_work";
+    case Channel::prescribed_work:
+      return "prescribed_work";
+    case Channel::bond_viscous_loss:
+      return "bond_viscous_loss";
+    case Channel::friction_loss:
+      return "friction_loss";
+    case Channel::collision_viscous_loss:
+      return "collision_viscous_loss";
+    case Channel::count:
+      break;
+  }
+  return "unknown";
+}
+
+namespace {
+
+BodyData derive_body(const Element& e, Equations equations, double radius_m) {
+  BodyData b;
+  b.mass_kg = e.mass_kg();
+  b.spin_inertia_kg_m2 = e.spin_inertia_kg_m2();
+  b.area_m2 = e.area_m2();
+  b.bounding_radius_m = e.bounding_radius_m();
+  if (equations == Equations::paper) {
+    // eq 37: Ω̇ = (−F_y/(mR), F_x/(mR), N/I) is J_p Ω̇ = τ with J_p = diag(mR², mR², I).
+    const double mr2 = b.mass_kg * radius_m * radius_m;
+    b.inertia = Vec3(mr2, mr2, b.spin_inertia_kg_m2).asDiagonal();
+  } else {
+    b.inertia = e.inertia_about_centre(radius_m);
+  }
+  b.inertia_inv = b.inertia.inverse();
+  b.collision_side = {e.material.youngs_modulus_Pa, e.material.thickness_m, e.mean_apothem_m(),
+                      e.mean_side_m()};
+  return b;
+}
+
+}  // namespace
+
+World::World(WorldSpec spec)
+    : params_(spec.params),
+      forcing_(std::move(spec.forcing)),
+      elements_(std::move(spec.elements)),
+      motion_(std::move(spec.motion)),
+      prescribed_omega_(std::move(spec.prescribed_omega)) {
+  const int n = size();
+  const double radius = params_.planet.radius_m;
+  if (motion_.empty()) {
+    motion_.resize(n);
+    for (int e = 0; e < n; ++e) {
+      motion_[e] = elements_[e].kind == ElementKind::coast ? Motion::fixed : Motion::free;
+    }
+  }
+  if (prescribed_omega_.empty()) prescribed_omega_.assign(n, Vec3::Zero());
+  if (static_cast<int>(motion_.size()) != n || static_cast<int>(prescribed_omega_.size()) != n) {
+    throw std::invalid_argument("World: motion and prescribed_omega need one entry per element");
+  }
+  bodies_.reserve(n);
+  free_index_.assign(n, -1);
+  for (int e = 0; e < n; ++e) {
+    bodies_.push_back(derive_body(elements_[e], params_.equations, radius));
+    if (motion_[e] == Motion::free) {
+      free_index_[e] = static_cast<int>(free_elements_.size());
+      free_elements_.push_back(e);
+    }
+  }
+  cap_time_s_ =
+      params_.collision.cap_time_s > 0.0 ? params_.collision.cap_time_s : spec.nominal_dt_s;
+
+  // Initial bonds (Sect. 2.1 step 2). Coast elements bond only when asked; two immovable
+  // elements never need a bond.
+  std::vector<std::uint8_t> bondable = spec.bondable;
+  if (bondable.empty()) bondable.assign(n, 1);
+  if (!params_.coast.bonded) {
+    for (int e = 0; e < n; ++e) {
+      if (elements_[e].kind == ElementKind::coast) bondable[e] = 0;
+    }
+  }
+  BondDetectionParams bp;
+  bp.rel_tol = params_.bond.detection_rel_tol;
+  const BondDetectionResult found = detect_bonds(elements_, bondable, radius, bp);
+  for (const Bond& seed : found.bonds) {
+    if (motion_[seed.i] != Motion::free && motion_[seed.j] != Motion::free) continue;
+    bonds_.push_back(make_bond(seed));
+  }
+
+  double r_max = 0.0;
+  for (const BodyData& b : bodies_) r_max = std::max(r_max, b.bounding_radius_m);
+  skin_m_ = params_.collision.skin_fraction * r_max;
+  refresh_candidates(0.0, initial_state());
+}
+
+BondContact World::make_bond(const Bond& seed) const {
+  BondContact b;
+  b.i = seed.i;
+  b.j = seed.j;
+  b.side_i = seed.side_i;
+  b.side_j = seed.side_j;
+  const Element& ei = elements_[seed.i];
+  const Element& ej = elements_[seed.j];
+  const auto lever = [](const Element& e, int side) {
+    const int n = static_cast<int>(e.vertices_m.size());
+    return (0.5 * (e.vertices_m[side] + e.vertices_m[(side + 1) % n])).norm();
+  };
+  const int ni = static_cast<int>(ei.vertices_m.size());
+  const double width = (ei.vertices_m[(seed.side_i + 1) % ni] - ei.vertices_m[seed.side_i]).norm();
+  const contact::BondSide si{ei.material.youngs_modulus_Pa, ei.material.shear_modulus_Pa,
+                             ei.material.thickness_m, lever(ei, seed.side_i)};
+  const contact::BondSide sj{ej.material.youngs_modulus_Pa, ej.material.shear_modulus_Pa,
+                             ej.material.thickness_m, lever(ej, seed.side_j)};
+  b.spec =
+      contact::make_bond_spec(si, sj, width, params_.bond.viscosity_N_s_m3, params_.bond.normal);
+  const bool coast = ei.kind == ElementKind::coast || ej.kind == ElementKind::coast;
+  b.strength = coast ? params_.coast.strength : params_.bond.strength;
+  b.permanent = ei.kind == ElementKind::control || ej.kind == ElementKind::control;
+  return b;
+}
+
+contact::CollisionSpec World::collision_spec(int i, int j) const {
+  contact::CollisionSpec s =
+      contact::make_collision_spec(bodies_[i].collision_side, bodies_[j].collision_side);
+  const bool coast =
+      elements_[i].kind == ElementKind::coast || elements_[j].kind == ElementKind::coast;
+  s.friction_coefficient =
+      coast ? params_.coast.friction_coefficient : params_.collision.friction_coefficient;
+  s.viscous_coefficient = params_.collision.viscous_coefficient;
+  s.cap_time_s = cap_time_s_;
+  s.cap = params_.collision.cap;
+  // eq21-min-mass: an immovable element has infinite mass, so the other's mass is the minimum.
+  constexpr double kImmovable = 1e300;
+  s.mass1_kg = motion_[i] == Motion::free ? bodies_[i].mass_kg : kImmovable;
+  s.mass2_kg = motion_[j] == Motion::free ? bodies_[j].mass_kg : kImmovable;
+  return s;
+}
+
+Vector World::initial_state() const {
+  const StateLayout l = layout();
+  Vector y = Vector::Zero(l.size());
+  for (int k = 0; k < l.bodies; ++k) {
+    const Element& e = elements_[free_elements_[k]];
+    y.segment<4>(l.q_offset() + 4 * k) = e.attitude0.coeffs();
+    y.segment<3>(l.omega_offset() + 3 * k) = e.omega0_rad_s;
+  }
+  return y;
+}
+
+Quat World::attitude(int e, double t, const Vector& y) const {
+  switch (motion_[e]) {
+    case Motion::free: {
+      Quat q;
+      q.coeffs() = y.segment<4>(4 * free_index_[e]);
+      return q;
+    }
+    case Motion::fixed:
+      return elements_[e].attitude0;
+    case Motion::prescribed:
+      // Constant body rates: q(t) = q0 ∘ exp(t Ω), the exact solution of q̇ = ½ q Ω.
+      return (elements_[e].attitude0 * geom::exp_map(t * prescribed_omega_[e])).normalized();
+  }
+  return elements_[e].attitude0;
+}
+
+Vec3 World::omega(int e, double /*t*/, const Vector& y) const {
+  switch (motion_[e]) {
+    case Motion::free:
+      return y.segment<3>(layout().omega_offset() + 3 * free_index_[e]);
+    case Motion::fixed:
+      return Vec3::Zero();
+    case Motion::prescribed:
+      return prescribed_omega_[e];
+  }
+  return Vec3::Zero();
+}
+
+void World::refresh_candidates(double t, const Vector& y) {
+  const int n = size();
+  const double radius = params_.planet.radius_m;
+  std::vector<Vec3> centres(n);
+  std::vector<double> reach(n);
+  candidate_attitudes_.resize(n);
+  for (int e = 0; e < n; ++e) {
+    candidate_attitudes_[e] = attitude(e, t, y);
+    centres[e] = radius * geom::centroid_unit(candidate_attitudes_[e]);
+    reach[e] = bodies_[e].bounding_radius_m + 0.5 * skin_m_;
+  }
+  std::vector<std::pair<int, int>> pairs = touching_balls(centres, reach);
+  // Bonded pairs interact through the bond; two immovable elements need no contact.
+  std::vector<std::pair<int, int>> bonded;
+  bonded.reserve(bonds_.size());
+  for (const BondContact& b : bonds_) bonded.emplace_back(b.i, b.j);
+  std::sort(bonded.begin(), bonded.end());
+  std::vector<CollisionContact> next;
+  next.reserve(pairs.size());
+  auto old = collisions_.begin();
+  for (const auto& [i, j] : pairs) {
+    if (motion_[i] != Motion::free && motion_[j] != Motion::free) continue;
+    if (std::binary_search(bonded.begin(), bonded.end(), std::make_pair(i, j))) continue;
+    CollisionContact c;
+    c.i = i;
+    c.j = j;
+    c.spec = collision_spec(i, j);
+    while (old != collisions_.end() && std::make_pair(old->i, old->j) < std::make_pair(i, j)) ++old;
+    if (old != collisions_.end() && old->i == i && old->j == j) {
+      c.state = old->state;
+      c.has_memory = old->has_memory;
+      c.from_bond = old->from_bond;
+      c.touching = old->touching;
+    }
+    next.push_back(c);
+  }
+  collisions_ = std::move(next);
+}
+
+bool World::candidates_stale(double t, const Vector& y) const {
+  const double radius = params_.planet.radius_m;
+  const double limit = 0.5 * skin_m_;
+  for (int e = 0; e < size(); ++e) {
+    if (motion_[e] == Motion::fixed) continue;
+    const Quat q = attitude(e, t, y);
+    const Quat& q0 = candidate_attitudes_[e];
+    // Any point of the element moves by at most |Δc| + r_b · (rotation angle between the two
+    // attitudes): the centroid term and the term of the element's own extent.
+    const double dc = radius * (geom::centroid_unit(q) - geom::centroid_unit(q0)).norm();
+    const double rot = q0.angularDistance(q);
+    if (dc + bodies_[e].bounding_radius_m * rot > limit) return true;
+  }
+  return false;
+}
+
+double World::max_stiffness_rate2() const {
+  double w2 = 0.0;
+  const auto inv_m = [&](int e) {
+    return motion_[e] == Motion::free ? 1.0 / bodies_[e].mass_kg : 0.0;
+  };
+  const auto inv_i = [&](int e) {
+    return motion_[e] == Motion::free ? 1.0 / bodies_[e].spin_inertia_kg_m2 : 0.0;
+  };
+  for (const BondContact& b : bonds_) {
+    // Both corner springs act on the relative motion; rotation adds compliance through the
+    // lever r ≈ the element's bounding radius.
+    const double k = std::max(b.spec.k_normal_N_m2, b.spec.k_shear_N_m2) * b.spec.width_m;
+    const double ri = bodies_[b.i].bounding_radius_m, rj = bodies_[b.j].bounding_radius_m;
+    w2 = std::max(w2, k * (inv_m(b.i) + inv_m(b.j) + ri * ri * inv_i(b.i) + rj * rj * inv_i(b.j)));
+  }
+  for (const CollisionContact& c : collisions_) {
+    // A face-on contact of width s̄ has stiffness γ k* b_w² ≈ k* s̄ (eq 19 with A = δ b_w).
+    const double k = c.spec.k_N_m2 * c.spec.mean_side_m;
+    const double ri = bodies_[c.i].bounding_radius_m, rj = bodies_[c.j].bounding_radius_m;
+    w2 = std::max(w2, k * (inv_m(c.i) + inv_m(c.j) + ri * ri * inv_i(c.i) + rj * rj * inv_i(c.j)));
+  }
+  return w2;
+}
+
+}  // namespace qusi::model

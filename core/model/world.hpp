@@ -1,0 +1,175 @@
+// The world: elements with their derived body properties, boundary roles, forcing, and the contact
+// state that changes only between steps (bonds with their durability, collision contacts with
+// memory). The moving state (q, Ω, energy channels) is the ODE vector of core/model/dynamics.hpp.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "contact/bond.hpp"
+#include "contact/collision.hpp"
+#include "contact/failure.hpp"
+#include "core/model/bond_detection.hpp"
+#include "core/model/dynamics.hpp"
+#include "core/model/element.hpp"
+#include "core/model/forcing_field.hpp"
+#include "core/model/params.hpp"
+
+namespace qusi::model {
+
+/// How an element moves.
+enum class Motion : std::uint8_t {
+  free,        ///< integrated (ice and control elements)
+  fixed,       ///< immovable (coast elements)
+  prescribed,  ///< kinematic: constant body angular velocity from its initial attitude
+};
+
+/// Energy channels integrated as auxiliary ODE components (J). Inputs are work done on the
+/// system (signed); losses are energy removed (≥ 0). DESIGN.md "Energy bookkeeping".
+enum class Channel : int {
+  wind_work,
+  ocean_work,
+  slope_work,
+  control_work,
+  prescribed_work,  ///< work done by prescribed-motion elements on the rest
+  bond_viscous_loss,
+  friction_loss,
+  collision_viscous_loss,
+  count,
+};
+inline constexpr int kChannelCount = static_cast<int>(Channel::count);
+const char* to_string(Channel c) noexcept;
+inline bool is_loss(Channel c) noexcept {
+  return static_cast<int>(c) >= 5;
+}
+
+/// Body properties derived once from an element (never stored in the element itself).
+struct BodyData {
+  double mass_kg = 0.0;
+  double spin_inertia_kg_m2 = 0.0;
+  Mat3 inertia = Mat3::Zero();  ///< J about the sphere's centre for the chosen equations
+  Mat3 inertia_inv = Mat3::Zero();
+  double area_m2 = 0.0;
+  double bounding_radius_m = 0.0;
+  contact::CollisionSide collision_side{};
+};
+
+/// A bond (joint) between two elements' sides.
+struct BondContact {
+  int i = 0, j = 0;  ///< i < j; element i's plane is the contact plane (Sect. 4.3)
+  int side_i = 0, side_j = 0;
+  contact::BondSpec spec;
+  contact::Strength strength;
+  bool permanent = false;   ///< never fails (control-element bonds)
+  double durability = 1.0;  ///< D_b
+};
+
+/// A candidate collision pair and its memory (Sect. 3.3-3.4).
+struct CollisionContact {
+  int i = 0, j = 0;  ///< i < j
+  contact::CollisionSpec spec;
+  contact::CollisionState state;  ///< D_c, A_o
+  bool has_memory = false;        ///< state differs from the fresh (1, 0), or it came from a bond
+  bool from_bond = false;
+  bool touching = false;  ///< overlapped at the last after_step
+};
+
+/// A bond failure, for the output's event log.
+struct FailureEvent {
+  double t_s;
+  int i, j;
+  contact::FailureMode mode;
+  bool became_collision;
+};
+
+struct Forcing {
+  ForcingField wind;   ///< 10 m wind, m/s
+  ForcingField ocean;  ///< near-surface current, m/s
+  ForcingField slope;  ///< sea-surface slope ∇H_o, dimensionless
+};
+
+/// Everything needed to build a world.
+struct WorldSpec {
+  std::vector<Element> elements;
+  std::vector<Motion> motion;          ///< empty: from element kind (coast fixed, else free)
+  std::vector<Vec3> prescribed_omega;  ///< body rates of prescribed elements (rad/s)
+  std::vector<std::uint8_t> bondable;  ///< empty: all may bond
+  ModelParams params;
+  Forcing forcing;
+  double nominal_dt_s = 0.0;  ///< step length, used as the friction cap time when unset
+};
+
+class World {
+ public:
+  explicit World(WorldSpec spec);
+
+  const ModelParams& params() const noexcept { return params_; }
+  const Forcing& forcing() const noexcept { return forcing_; }
+  int size() const noexcept { return static_cast<int>(elements_.size()); }
+  const std::vector<Element>& elements() const noexcept { return elements_; }
+  const Element& element(int e) const { return elements_[e]; }
+  const BodyData& body(int e) const { return bodies_[e]; }
+  Motion motion(int e) const { return motion_[e]; }
+  const Vec3& prescribed_omega(int e) const { return prescribed_omega_[e]; }
+  /// Position of element e in the ODE state, or −1 if it is not free.
+  int free_index(int e) const { return free_index_[e]; }
+  const std::vector<int>& free_elements() const noexcept { return free_elements_; }
+  StateLayout layout() const noexcept {
+    return {static_cast<int>(free_elements_.size()), kChannelCount};
+  }
+
+  /// Initial ODE state from the elements' initial attitudes and rates; channels at zero.
+  Vector initial_state() const;
+  /// Attitude and body rates of element e at (t, y), whatever its motion.
+  Quat attitude(int e, double t, const Vector& y) const;
+  Vec3 omega(int e, double t, const Vector& y) const;
+
+  // Contact state (changes only in after_step, or when restored from a restart).
+  std::vector<BondContact>& bonds() noexcept { return bonds_; }
+  const std::vector<BondContact>& bonds() const noexcept { return bonds_; }
+  std::vector<CollisionContact>& collisions() noexcept { return collisions_; }
+  const std::vector<CollisionContact>& collisions() const noexcept { return collisions_; }
+  std::vector<FailureEvent>& events() noexcept { return events_; }
+  const std::vector<FailureEvent>& events() const noexcept { return events_; }
+  /// Energy released by damage: durability loss, bond -> collision transitions, A_o resets (J).
+  double damage_loss_J() const noexcept { return damage_loss_J_; }
+  void add_damage_loss(double joules) noexcept { damage_loss_J_ += joules; }
+  void set_damage_loss(double joules) noexcept { damage_loss_J_ = joules; }
+
+  /// Rebuild the candidate collision pairs at (t, y), keeping the memory of every pair that
+  /// still is a candidate (a pair with memory overlaps, so it always is).
+  void refresh_candidates(double t, const Vector& y);
+  /// True once some element may have moved far enough to meet a pair that is not a candidate.
+  bool candidates_stale(double t, const Vector& y) const;
+  /// The broad-phase skin, m.
+  double skin_m() const noexcept { return skin_m_; }
+
+  /// Collision spec of a pair (stiffness from the elements, dissipation from the parameters).
+  contact::CollisionSpec collision_spec(int i, int j) const;
+  /// Bond spec and strength for a detected bond seed.
+  BondContact make_bond(const Bond& seed) const;
+  /// Largest k/m of the bonds and candidate contacts: ω²_max for the dt check (1/s²).
+  double max_stiffness_rate2() const;
+
+ private:
+  ModelParams params_;
+  Forcing forcing_;
+  std::vector<Element> elements_;
+  std::vector<BodyData> bodies_;
+  std::vector<Motion> motion_;
+  std::vector<Vec3> prescribed_omega_;
+  std::vector<int> free_index_;
+  std::vector<int> free_elements_;
+  double cap_time_s_ = 0.0;
+  std::vector<BondContact> bonds_;
+  std::vector<CollisionContact> collisions_;
+  std::vector<FailureEvent> events_;
+  double damage_loss_J_ = 0.0;
+  double skin_m_ = 0.0;
+  // Where each element was when the candidates were built (for the staleness test).
+  std::vector<Quat> candidate_attitudes_;
+};
+
+}  // namespace qusi::model

@@ -1,0 +1,45 @@
+// The stepper interface (DESIGN.md "The dynamics seam"). A stepper advances the ODE state by one
+// accepted step through Dynamics::rhs only; the driver then calls Dynamics::after_step and, when
+// the topology changed, Stepper::reset so that multistep history never spans a discontinuity.
+// Steppers declare their traits; tests and audits hold them to the claims (STYLE.md).
+#pragma once
+
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "core/model/dynamics.hpp"
+
+namespace qusi::integrators {
+
+using model::Dynamics;
+using model::Vector;
+
+struct StepperTraits {
+  int order = 1;                       ///< classical order of convergence (global error ~ dt^order)
+  bool multistep = false;              ///< keeps history across steps (needs a start-up and resets)
+  bool adaptive = false;               ///< chooses its own step below the requested one
+  bool symplectic = false;             ///< symplectic for a separable Hamiltonian in (q, Ω)
+  bool keeps_unit_quaternion = false;  ///< |q| = 1 without after_step renormalisation
+};
+
+struct StepResult {
+  double dt_taken_s = 0.0;  ///< the accepted step (≤ requested for adaptive steppers)
+  int rhs_evaluations = 0;
+};
+
+class Stepper {
+ public:
+  virtual ~Stepper() = default;
+  virtual std::string_view name() const noexcept = 0;
+  virtual const StepperTraits& traits() const noexcept = 0;
+  /// Advance y from t by one step of at most dt (exactly dt unless adaptive).
+  virtual StepResult step(Dynamics& dynamics, Vector& y, double t, double dt) = 0;
+  /// Forget multistep history (start-up again on the next step).
+  virtual void reset() {}
+  /// Internal state needed for a bitwise restart (history, step-size proposal), and its restore.
+  virtual std::vector<double> save_state() const { return {}; }
+  virtual void restore_state(std::span<const double> /*state*/) {}
+};
+
+}  // namespace qusi::integrators

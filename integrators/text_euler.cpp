@@ -1,0 +1,57 @@
+#include "integrators/text_euler.hpp"
+
+#include <stdexcept>
+
+#include "core/geom/quaternion.hpp"
+
+namespace qusi::integrators {
+
+const StepperTraits& TextEuler::traits() const noexcept {
+  // Order 1 overall (Euler forces, AB2 only on Coriolis); symplectic for the elastic part
+  // (Ω first, then q with the new Ω); |q| = 1 kept by its own eq 46 renormalisation.
+  static const StepperTraits t{1, true, false, true, true};
+  return t;
+}
+
+StepResult TextEuler::step(Dynamics& dynamics, Vector& y, double t, double dt) {
+  const model::StateLayout l = dynamics.layout();
+  dynamics.rhs(t, y, f_main_, model::kAllGroups & ~model::kCoriolis & ~model::kKinematics);
+  dynamics.rhs(t, y, f_coriolis_, model::kCoriolis);
+  if (!has_history_) f_coriolis_prev_ = f_coriolis_;  // AB2 start-up: forward Euler
+  // eq 44: Ω^{n} = Ω^{n-1} + Δt H, Coriolis by AB2 (3/2 now − 1/2 before); the energy channels
+  // are integrated with the same forward-Euler forces.
+  const int w0 = l.omega_offset();
+  const int nw = l.size() - w0;
+  y.segment(w0, nw) += dt * (f_main_.segment(w0, nw) + 1.5 * f_coriolis_.segment(w0, nw) -
+                             0.5 * f_coriolis_prev_.segment(w0, nw));
+  // eq 45-46 with the new Ω: q^{n+1} = normalise(q^n + Δt/2 q^n ∘ Ω^n).
+  for (int k = 0; k < l.bodies; ++k) {
+    geom::Quat q;
+    q.coeffs() = y.segment<4>(4 * k);
+    const geom::Vec3 w = y.segment<3>(w0 + 3 * k);
+    y.segment<4>(4 * k) =
+        geom::move_element(q, w, dt, geom::Retraction::euler_renormalise).coeffs();
+  }
+  std::swap(f_coriolis_prev_, f_coriolis_);
+  has_history_ = true;
+  return {dt, 2};
+}
+
+std::vector<double> TextEuler::save_state() const {
+  std::vector<double> s;
+  s.push_back(has_history_ ? 1.0 : 0.0);
+  if (has_history_)
+    s.insert(s.end(), f_coriolis_prev_.data(), f_coriolis_prev_.data() + f_coriolis_prev_.size());
+  return s;
+}
+
+void TextEuler::restore_state(std::span<const double> s) {
+  if (s.empty()) throw std::invalid_argument("text-euler: empty restart state");
+  has_history_ = s[0] != 0.0;
+  if (has_history_) {
+    f_coriolis_prev_ =
+        Eigen::Map<const Vector>(s.data() + 1, static_cast<Eigen::Index>(s.size() - 1));
+  }
+}
+
+}  // namespace qusi::integrators
