@@ -1,4 +1,4 @@
 # Steppers behind one interface (stepper.hpp), the registry that names them, and the time loop.
 qusi_library(qusi_integrators
-  SOURCES text_euler.cpp driver.cpp
+  SOURCES text_euler.cpp driver.cpp registry.cpp
   DEPS qusi_core)

@@ -231,6 +231,37 @@ void World::refresh_candidates(double t, const Vector& y) {
   collisions_ = std::move(next);
 }
 
+void World::restore_contacts(const std::vector<BondContact>& bonds,
+                             const std::vector<CollisionContact>& memory, double damage_loss_J,
+                             double t, const Vector& y) {
+  bonds_.clear();
+  for (const BondContact& saved : bonds) {
+    if (saved.i < 0 || saved.j >= size() || saved.i >= saved.j) {
+      throw std::invalid_argument("restore_contacts: bond between invalid elements");
+    }
+    BondContact b = make_bond({saved.i, saved.j, saved.side_i, saved.side_j, 0.0});
+    b.durability = saved.durability;
+    bonds_.push_back(b);
+  }
+  damage_loss_J_ = damage_loss_J;
+  collisions_.clear();
+  refresh_candidates(t, y);
+  for (const CollisionContact& m : memory) {
+    auto it = std::lower_bound(collisions_.begin(), collisions_.end(), std::make_pair(m.i, m.j),
+                               [](const CollisionContact& c, const std::pair<int, int>& key) {
+                                 return std::make_pair(c.i, c.j) < key;
+                               });
+    if (it == collisions_.end() || it->i != m.i || it->j != m.j) {
+      throw std::invalid_argument(
+          "restore_contacts: collision memory for a pair that is not in contact");
+    }
+    it->state = m.state;
+    it->has_memory = true;
+    it->from_bond = m.from_bond;
+    it->touching = true;
+  }
+}
+
 bool World::candidates_stale(double t, const Vector& y) const {
   const double radius = params_.planet.radius_m;
   const double limit = 0.5 * skin_m_;

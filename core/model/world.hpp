@@ -141,6 +141,12 @@ class World {
   /// Rebuild the candidate collision pairs at (t, y), keeping the memory of every pair that
   /// still is a candidate (a pair with memory overlaps, so it always is).
   void refresh_candidates(double t, const Vector& y);
+  /// Replace the contact state with a saved one (restart): bonds by their sides and durability
+  /// (spec and strength rebuilt from the elements and parameters), collision memory by pair,
+  /// the damage loss; candidates are rebuilt at (t, y).
+  void restore_contacts(const std::vector<BondContact>& bonds,
+                        const std::vector<CollisionContact>& memory, double damage_loss_J, double t,
+                        const Vector& y);
   /// True once some element may have moved far enough to meet a pair that is not a candidate.
   bool candidates_stale(double t, const Vector& y) const;
   /// The broad-phase skin, m.
