@@ -88,7 +88,7 @@ World::World(WorldSpec spec)
       params_.collision.cap_time_s > 0.0 ? params_.collision.cap_time_s : spec.nominal_dt_s;
 
   // Initial bonds (Sect. 2.1 step 2). Coast elements bond only when asked; two immovable
-  // elements never need a bond.
+  // elements never need a bond (a prescribed element's bonds are measured, so they stay).
   std::vector<std::uint8_t> bondable = spec.bondable;
   if (bondable.empty()) bondable.assign(n, 1);
   if (!params_.coast.bonded) {
@@ -100,7 +100,7 @@ World::World(WorldSpec spec)
   bp.rel_tol = params_.bond.detection_rel_tol;
   const BondDetectionResult found = detect_bonds(elements_, bondable, radius, bp);
   for (const Bond& seed : found.bonds) {
-    if (motion_[seed.i] != Motion::free && motion_[seed.j] != Motion::free) continue;
+    if (motion_[seed.i] == Motion::fixed && motion_[seed.j] == Motion::fixed) continue;
     bonds_.push_back(make_bond(seed));
   }
 
@@ -213,7 +213,7 @@ void World::refresh_candidates(double t, const Vector& y) {
   next.reserve(pairs.size());
   auto old = collisions_.begin();
   for (const auto& [i, j] : pairs) {
-    if (motion_[i] != Motion::free && motion_[j] != Motion::free) continue;
+    if (motion_[i] == Motion::fixed && motion_[j] == Motion::fixed) continue;
     if (std::binary_search(bonded.begin(), bonded.end(), std::make_pair(i, j))) continue;
     CollisionContact c;
     c.i = i;
