@@ -1,0 +1,234 @@
+#include "integrators/explicit.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "core/geom/quaternion.hpp"
+#include "core/model/errors.hpp"
+
+namespace qusi::integrators {
+
+namespace {
+
+using geom::Quat;
+using geom::Vec3;
+
+Quat quat_at(const Vector& y, int k) {
+  Quat q;
+  q.coeffs() = y.segment<4>(4 * k);
+  return q;
+}
+
+// The velocity block: Ω of every body followed by the energy channels.
+Eigen::Index velocity_offset(const model::StateLayout& l) {
+  return l.omega_offset();
+}
+Eigen::Index velocity_size(const model::StateLayout& l) {
+  return l.size() - l.omega_offset();
+}
+
+}  // namespace
+
+// ---- forward Euler ----------------------------------------------------------------------------
+
+const StepperTraits& ForwardEuler::traits() const noexcept {
+  static const StepperTraits t{1, false, false, false, false};
+  return t;
+}
+
+StepResult ForwardEuler::step(Dynamics& dynamics, Vector& y, double t, double dt) {
+  dynamics.rhs(t, y, f_);
+  y += dt * f_;
+  return {dt, 1};
+}
+
+// ---- symplectic Euler -------------------------------------------------------------------------
+
+const StepperTraits& SymplecticEuler::traits() const noexcept {
+  static const StepperTraits t{1, false, false, true, true};
+  return t;
+}
+
+StepResult SymplecticEuler::step(Dynamics& dynamics, Vector& y, double t, double dt) {
+  const model::StateLayout l = dynamics.layout();
+  dynamics.rhs(t, y, f_, model::kAllGroups & ~model::kKinematics);
+  y.segment(velocity_offset(l), velocity_size(l)) +=
+      dt * f_.segment(velocity_offset(l), velocity_size(l));
+  for (int k = 0; k < l.bodies; ++k) {
+    const Vec3 w = y.segment<3>(l.omega_offset() + 3 * k);
+    y.segment<4>(4 * k) =
+        geom::move_element(quat_at(y, k), w, dt, geom::Retraction::exponential).coeffs();
+  }
+  return {dt, 1};
+}
+
+// ---- Adams-Bashforth --------------------------------------------------------------------------
+
+AdamsBashforth::AdamsBashforth(int order) : order_(order) {
+  if (order != 2 && order != 3) throw std::invalid_argument("Adams-Bashforth: order 2 or 3");
+  name_ = order == 2 ? "ab2" : "ab3";
+  traits_ = {order, true, false, false, false};
+}
+
+StepResult AdamsBashforth::step(Dynamics& dynamics, Vector& y, double t, double dt) {
+  // A changed step length (the shortened last step) invalidates the equal-spacing history.
+  if (!history_.empty() && std::abs(dt - h_) > 1e-12 * h_) history_.clear();
+  h_ = dt;
+  dynamics.rhs(t, y, f_);
+  int evals = 1;
+  if (static_cast<int>(history_.size()) < order_ - 1) {
+    // Start-up with the Runge-Kutta method of the same order.
+    const ButcherTableau& tab = builtin_tableau(order_ == 2 ? "heun" : "kutta3");
+    std::vector<Vector> k(tab.b.size());
+    k[0] = f_;
+    for (std::size_t s = 1; s < tab.b.size(); ++s) {
+      tmp_ = y;
+      for (std::size_t j = 0; j < s; ++j) {
+        if (tab.a[s][j] != 0.0) tmp_ += dt * tab.a[s][j] * k[j];
+      }
+      dynamics.rhs(t + tab.c[s] * dt, tmp_, k[s]);
+      ++evals;
+    }
+    history_.push_back(f_);
+    for (std::size_t s = 0; s < tab.b.size(); ++s) y += dt * tab.b[s] * k[s];
+    return {dt, evals};
+  }
+  if (order_ == 2) {
+    y += dt * (1.5 * f_ - 0.5 * history_[0]);
+    history_[0] = f_;
+  } else {
+    y += dt * ((23.0 / 12.0) * f_ - (16.0 / 12.0) * history_[1] + (5.0 / 12.0) * history_[0]);
+    history_[0] = std::move(history_[1]);
+    history_[1] = f_;
+  }
+  return {dt, evals};
+}
+
+std::vector<double> AdamsBashforth::save_state() const {
+  std::vector<double> s{static_cast<double>(history_.size()), h_};
+  for (const Vector& f : history_) s.insert(s.end(), f.data(), f.data() + f.size());
+  return s;
+}
+
+void AdamsBashforth::restore_state(std::span<const double> s) {
+  if (s.size() < 2) throw std::invalid_argument(name_ + ": restart state too short");
+  const auto n = static_cast<std::size_t>(s[0]);
+  h_ = s[1];
+  history_.clear();
+  if (n == 0) return;
+  const std::size_t len = (s.size() - 2) / n;
+  for (std::size_t k = 0; k < n; ++k) {
+    history_.push_back(
+        Eigen::Map<const Vector>(s.data() + 2 + k * len, static_cast<Eigen::Index>(len)));
+  }
+}
+
+// ---- Butcher tableaus and explicit RK ---------------------------------------------------------
+
+const ButcherTableau& builtin_tableau(std::string_view name) {
+  static const ButcherTableau heun{"heun", 2, {{}, {1.0}}, {0.5, 0.5}, {0.0, 1.0}};
+  static const ButcherTableau kutta3{
+      "kutta3", 3, {{}, {0.5}, {-1.0, 2.0}}, {1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0}, {0.0, 0.5, 1.0}};
+  static const ButcherTableau rk4{"rk4",
+                                  4,
+                                  {{}, {0.5}, {0.0, 0.5}, {0.0, 0.0, 1.0}},
+                                  {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0},
+                                  {0.0, 0.5, 0.5, 1.0}};
+  if (name == "heun") return heun;
+  if (name == "kutta3") return kutta3;
+  if (name == "rk4") return rk4;
+  throw InputError("unknown built-in Butcher tableau '" + std::string(name) +
+                   "' (allowed: heun, kutta3, rk4)");
+}
+
+ExplicitRungeKutta::ExplicitRungeKutta(ButcherTableau tableau, Mode mode, std::string name)
+    : tab_(std::move(tableau)), mode_(mode), name_(std::move(name)) {
+  traits_ = {tab_.order, false, false, false, mode == Mode::lie};
+}
+
+StepResult ExplicitRungeKutta::step(Dynamics& dynamics, Vector& y, double t, double dt) {
+  return mode_ == Mode::project ? step_project(dynamics, y, t, dt) : step_lie(dynamics, y, t, dt);
+}
+
+StepResult ExplicitRungeKutta::step_project(Dynamics& dynamics, Vector& y, double t, double h) {
+  const std::size_t s = tab_.b.size();
+  k_.resize(s);
+  for (std::size_t i = 0; i < s; ++i) {
+    stage_ = y;
+    for (std::size_t j = 0; j < i; ++j) {
+      if (tab_.a[i][j] != 0.0) stage_ += h * tab_.a[i][j] * k_[j];
+    }
+    dynamics.rhs(t + tab_.c[i] * h, stage_, k_[i]);
+  }
+  for (std::size_t i = 0; i < s; ++i) y += h * tab_.b[i] * k_[i];
+  return {h, static_cast<int>(s)};
+}
+
+StepResult ExplicitRungeKutta::step_lie(Dynamics& dynamics, Vector& y, double t, double h) {
+  // RKMK in the chart q = q_n ∘ exp(θ): the chart state z = (θ, Ω, channels) starts at (0, Ω_n,
+  // a_n); k_i holds (J_r⁻¹(θ_i) Ω_i, Ω̇_i, power_i).
+  const model::StateLayout l = dynamics.layout();
+  const std::size_t s = tab_.b.size();
+  const Eigen::Index nv = velocity_size(l);
+  const Eigen::Index v0 = velocity_offset(l);
+  k_.resize(s);
+  Vector theta(3 * l.bodies), vel(nv), f;
+  for (std::size_t i = 0; i < s; ++i) {
+    theta.setZero();
+    vel = y.segment(v0, nv);
+    for (std::size_t j = 0; j < i; ++j) {
+      if (tab_.a[i][j] == 0.0) continue;
+      theta += h * tab_.a[i][j] * k_[j].head(3 * l.bodies);
+      vel += h * tab_.a[i][j] * k_[j].tail(nv);
+    }
+    stage_ = y;
+    for (int b = 0; b < l.bodies; ++b) {
+      stage_.segment<4>(4 * b) = (quat_at(y, b) * geom::exp_map(theta.segment<3>(3 * b))).coeffs();
+    }
+    stage_.segment(v0, nv) = vel;
+    dynamics.rhs(t + tab_.c[i] * h, stage_, f, model::kAllGroups & ~model::kKinematics);
+    k_[i].resize(3 * l.bodies + nv);
+    for (int b = 0; b < l.bodies; ++b) {
+      k_[i].segment<3>(3 * b) =
+          geom::right_jacobian_inverse(theta.segment<3>(3 * b)) * vel.segment<3>(3 * b);
+    }
+    k_[i].tail(nv) = f.segment(v0, nv);
+  }
+  theta.setZero();
+  for (std::size_t i = 0; i < s; ++i) {
+    theta += h * tab_.b[i] * k_[i].head(3 * l.bodies);
+    y.segment(v0, nv) += h * tab_.b[i] * k_[i].tail(nv);
+  }
+  for (int b = 0; b < l.bodies; ++b) {
+    // The one place an element moves: the exponential map of the step's chart coordinate.
+    const Vec3 th = theta.segment<3>(3 * b);
+    y.segment<4>(4 * b) =
+        geom::move_element(quat_at(y, b), th, 1.0, geom::Retraction::exponential).coeffs();
+  }
+  return {h, static_cast<int>(s)};
+}
+
+// ---- Lie-group velocity Verlet ----------------------------------------------------------------
+
+const StepperTraits& LieVerlet::traits() const noexcept {
+  static const StepperTraits t{2, false, false, true, true};
+  return t;
+}
+
+StepResult LieVerlet::step(Dynamics& dynamics, Vector& y, double t, double dt) {
+  const model::StateLayout l = dynamics.layout();
+  const Eigen::Index v0 = velocity_offset(l), nv = velocity_size(l);
+  const std::uint32_t forces = model::kAllGroups & ~model::kKinematics;
+  dynamics.rhs(t, y, f_, forces);
+  y.segment(v0, nv) += 0.5 * dt * f_.segment(v0, nv);  // kick
+  for (int k = 0; k < l.bodies; ++k) {                 // drift
+    const Vec3 w = y.segment<3>(l.omega_offset() + 3 * k);
+    y.segment<4>(4 * k) =
+        geom::move_element(quat_at(y, k), w, dt, geom::Retraction::exponential).coeffs();
+  }
+  dynamics.rhs(t + dt, y, f_, forces);
+  y.segment(v0, nv) += 0.5 * dt * f_.segment(v0, nv);  // kick
+  return {dt, 2};
+}
+
+}  // namespace qusi::integrators
