@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "core/geom/quaternion.hpp"
+#include "core/model/broad_phase.hpp"
 
 namespace qusi::model {
 namespace {
@@ -62,63 +63,18 @@ bool balls_touch(const Geometry& g, int a, int b) noexcept {
   return (g.centre[a] - g.centre[b]).squaredNorm() <= reach * reach;
 }
 
-std::vector<std::pair<int, int>> candidates_brute_force(const Geometry& g) {
-  std::vector<std::pair<int, int>> out;
-  const int n = static_cast<int>(g.centre.size());
-  for (int a = 0; a < n; ++a) {
-    if (!g.on[a]) continue;
-    for (int b = a + 1; b < n; ++b) {
-      if (g.on[b] && balls_touch(g, a, b)) out.emplace_back(a, b);
-    }
-  }
-  return out;
-}
-
-// Uniform grid on the 3-D embedding with cells no smaller than any touching distance, so that a
-// touching pair always sits in the same or adjacent cells. Cells are found by sorting, not hashing:
-// the scan order, and so the output, is fixed by the input alone.
-std::vector<std::pair<int, int>> candidates_cell_list(const Geometry& g) {
-  const int n = static_cast<int>(g.centre.size());
-  double cell = 0.0;
-  for (int e = 0; e < n; ++e) {
-    if (g.on[e]) cell = std::max(cell, 2.0 * g.radius[e] + g.tol[e]);
-  }
-  std::vector<std::pair<int, int>> out;
-  if (cell <= 0.0 || !std::isfinite(cell)) return out;
-  using Key = std::array<std::int64_t, 3>;
-  struct Entry {
-    Key key;
-    int e;
-  };
-  std::vector<Entry> entries;
-  entries.reserve(n);
-  for (int e = 0; e < n; ++e) {
-    if (!g.on[e]) continue;
-    const Vec3 c = g.centre[e] / cell;
-    entries.push_back({{static_cast<std::int64_t>(std::floor(c.x())),
-                        static_cast<std::int64_t>(std::floor(c.y())),
-                        static_cast<std::int64_t>(std::floor(c.z()))},
-                       e});
-  }
-  const auto less = [](const Entry& a, const Entry& b) {
-    return std::tie(a.key, a.e) < std::tie(b.key, b.e);
-  };
-  std::sort(entries.begin(), entries.end(), less);
-  for (const Entry& a : entries) {
-    for (std::int64_t dx = -1; dx <= 1; ++dx) {
-      for (std::int64_t dy = -1; dy <= 1; ++dy) {
-        // Cells (x+dx, y+dy, z-1 .. z+1) are contiguous in the sorted order.
-        const Key lo = {a.key[0] + dx, a.key[1] + dy, a.key[2] - 1};
-        const Key hi = {a.key[0] + dx, a.key[1] + dy, a.key[2] + 1};
-        auto it = std::lower_bound(entries.begin(), entries.end(), lo,
-                                   [](const Entry& x, const Key& k) { return x.key < k; });
-        for (; it != entries.end() && it->key <= hi; ++it) {
-          if (it->e > a.e && balls_touch(g, a.e, it->e)) out.emplace_back(a.e, it->e);
-        }
-      }
-    }
-  }
-  std::sort(out.begin(), out.end());
+// Candidate pairs from the shared broad phase (core/model/broad_phase.hpp), with each ball grown
+// by its element's tolerance, then kept when they come within the larger tolerance.
+std::vector<std::pair<int, int>> candidates(const Geometry& g, CandidateSearch search) {
+  const std::size_t n = g.centre.size();
+  std::vector<double> reach(n);
+  for (std::size_t e = 0; e < n; ++e) reach[e] = g.radius[e] + g.tol[e];
+  const BroadPhaseMethod method = search == CandidateSearch::brute_force
+                                      ? BroadPhaseMethod::brute_force
+                                      : BroadPhaseMethod::cell_list;
+  std::vector<std::pair<int, int>> out = touching_balls(g.centre, reach, g.on, method);
+  std::erase_if(out,
+                [&](const std::pair<int, int>& p) { return !balls_touch(g, p.first, p.second); });
   return out;
 }
 
@@ -163,9 +119,7 @@ BondDetectionResult detect_bonds(std::span<const Element> elements,
         "detect_bonds: bondable must be empty or hold one flag per element");
   }
   const Geometry g = build_geometry(elements, bondable, radius_m, params.rel_tol);
-  const std::vector<std::pair<int, int>> pairs = params.search == CandidateSearch::brute_force
-                                                     ? candidates_brute_force(g)
-                                                     : candidates_cell_list(g);
+  const std::vector<std::pair<int, int>> pairs = candidates(g, params.search);
   BondDetectionResult result;
   result.candidate_pairs = pairs.size();
   std::vector<Bond> matches;

@@ -10,8 +10,8 @@
 // offset or unequal sides) are reported as violations and not bonded.
 //
 // Candidate pairs come from bounding balls (radius: the largest centroid-to-vertex distance, in
-// 3-D) sorted into a uniform grid of cells on the 3-D embedding, which has no antimeridian or
-// pole special cases. Output is sorted and does not depend on anything but the input.
+// 3-D) through the shared broad phase (core/model/broad_phase.hpp). Output is sorted and does not
+// depend on anything but the input.
 #pragma once
 
 #include <cstdint>
