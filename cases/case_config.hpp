@@ -10,12 +10,14 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
 #include "cases/lattice.hpp"
+#include "contact/registry.hpp"
 #include "core/model/element.hpp"
 #include "core/model/forcing_field.hpp"
 #include "core/model/params.hpp"
@@ -67,27 +69,77 @@ struct OutputConfig {
   int deflate_level = 1;
 };
 
+/// A zero field of the given label and quantity (the default of every forcing field).
+inline model::FieldConfig zero_field(std::string label, model::FieldQuantity quantity) {
+  model::FieldConfig f;
+  f.label = std::move(label);
+  f.quantity = quantity;
+  return f;
+}
+
 struct CaseConfig {
-  std::string name;  ///< stable case name (reports and baselines are keyed on it)
+  std::string name;  ///< stable case name: lowercase letters, digits, '.', '-' (reports and
+                     ///< baselines are keyed on it)
   std::string description;
   std::filesystem::path source;  ///< the case file (empty for cases built in code)
+  /// The folder relative paths of the case file were resolved against (effective_parameters
+  /// writes paths relative to it, so that they do not depend on where the case was run).
+  std::filesystem::path base_dir;
   TimeConfig time;
   OutputConfig output;
   ElementsConfig elements;
   model::ModelParams params;
-  model::FieldConfig wind, ocean, slope;  ///< default: zero fields
+  model::FieldConfig wind = zero_field("wind", model::FieldQuantity::velocity);
+  model::FieldConfig ocean = zero_field("ocean", model::FieldQuantity::velocity);
+  model::FieldConfig slope = zero_field("slope", model::FieldQuantity::slope);
 
-  /// Every parameter in force, flattened to "section.key" = value strings (written to /params).
+  /// Every parameter in force, flattened to "section.key" = value strings (written to /params),
+  /// in a fixed order: the case file's tables in the order of docs/case-format.md, each table's
+  /// keys in the documented order; keys that do not apply (another element source, another
+  /// forcing kind) are left out; the integrator options, builder parameters (defaults filled in)
+  /// and element sets follow their tables. Each name is the key's table path and key, so it can
+  /// be written back into a case file. Numbers are in shortest round-trip form (std::to_chars).
   std::vector<std::pair<std::string, std::string>> effective_parameters() const;
 };
 
-/// Parse case-file text; relative paths are resolved against base_dir.
+/// One documented case-file key (docs/case-format.md lists the same keys, in the same order).
+/// The keys of [[elements.set]] have table "elements.set" (effective_parameters() writes them as
+/// elements.set.N.KEY); the free-form tables time.integrator_options and elements.params have no
+/// fixed keys and are not here.
+struct CaseKey {
+  std::string table;      ///< dotted table path, e.g. "coast.strength"
+  std::string key;        ///< key within the table
+  std::string type;       ///< "number", "integer", "boolean", "name", "string", "path", "array"
+  std::string allowed;    ///< allowed values, as error messages and the documentation give them
+  bool required = false;  ///< must be present (when it applies)
+  std::string condition;  ///< when the key applies, e.g. `source = "lattice"`; empty: always
+};
+
+/// Every fixed key, in effective_parameters() order. A key may appear twice in one table with
+/// different conditions (e.g. `north` for forcing kinds uniform and shear).
+std::span<const CaseKey> case_keys();
+
+// Stable names of the settings that have no table elsewhere (contact/registry.hpp names the
+// contact-law variants, core/model/forcing_field.hpp the forcing ones).
+std::span<const contact::VariantName<ElementSource>> element_source_names() noexcept;
+std::span<const contact::VariantName<model::ElementKind>> element_kind_names() noexcept;
+std::span<const contact::VariantName<model::Motion>> motion_names() noexcept;
+std::span<const contact::VariantName<model::Equations>> equations_names() noexcept;
+std::span<const contact::VariantName<model::ContainmentPolicy>> containment_names() noexcept;
+
+/// Parse case-file text; relative paths (element file, gridded forcing files) are resolved
+/// against base_dir and must exist. Analytic forcing fields are built once to validate them.
+/// Errors are qusi::InputError starting with source_name.
 CaseConfig parse_case_file(std::string_view text, std::string_view source_name,
                            const std::filesystem::path& base_dir);
+/// Read and parse a case file; relative paths are resolved against its folder.
 CaseConfig read_case_file(const std::filesystem::path& path);
 
-/// The world described by a case: elements built (file, lattice or builder), sets applied,
-/// motions and prescribed rates set, forcing fields made.
+/// The world described by a case: elements built (file, lattice or builder) on the case's
+/// sphere, [[elements.set]] applied in order (indices checked here, where the element count is
+/// known), motions (coast elements fixed unless a set says otherwise), initial and prescribed
+/// body rates, bond flags, parameters, forcing fields (gridded files loaded here) and the nominal
+/// step. Errors are qusi::InputError starting with the case file's name.
 model::WorldSpec make_world_spec(const CaseConfig& config);
 
 }  // namespace qusi::cases

@@ -1,0 +1,1106 @@
+#include "cases/case_config.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cases/builders.hpp"
+#include "core/model/element_file.hpp"
+#include "core/model/errors.hpp"
+#include "core/model/toml_util.hpp"
+
+// The reader is table-driven: every key of a fixed table is one KeyDef (table, key, type,
+// allowed values, when it applies, how to read it into a CaseConfig and how to show its value).
+// Parsing, effective_parameters() and case_keys() all walk the same list, so a key is named
+// once; the free-form tables (time.integrator_options, elements.params, [[elements.set]]) have
+// their own small readers.
+
+namespace qusi::cases {
+
+namespace {
+
+namespace tu = model::toml_util;
+using contact::VariantName;
+using model::Vec2;
+using model::Vec3;
+using tu::Site;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// ---- name tables -------------------------------------------------------------------------------
+
+constexpr std::array<VariantName<ElementSource>, 3> kSourceNames{{
+    {ElementSource::lattice, "lattice", "the hexagonal lattice generator, [elements.lattice]"},
+    {ElementSource::file, "file", "an element file (docs/element-format.md)"},
+    {ElementSource::builder, "builder", "a named builder with [elements.params]"},
+}};
+
+constexpr std::array<VariantName<model::Motion>, 3> kMotionNames{{
+    {model::Motion::free, "free", "integrated"},
+    {model::Motion::fixed, "fixed", "immovable"},
+    {model::Motion::prescribed, "prescribed",
+     "constant body rates from the initial velocity and spin"},
+}};
+
+constexpr std::array<VariantName<model::Equations>, 2> kEquationsNames{{
+    {model::Equations::rigid, "rigid", "Euler's equations with the gyroscopic term"},
+    {model::Equations::paper, "paper", "eq 37 exactly"},
+}};
+
+constexpr std::array<VariantName<model::ContainmentPolicy>, 2> kContainmentNames{{
+    {model::ContainmentPolicy::stop, "stop", "a fully contained element stops the run"},
+    {model::ContainmentPolicy::warn, "warn", "it is reported and the run goes on"},
+}};
+
+template <class E>
+std::vector<std::string_view> names_of(std::span<const VariantName<E>> table) {
+  std::vector<std::string_view> out;
+  out.reserve(table.size());
+  for (const auto& row : table) out.push_back(row.name);
+  return out;
+}
+
+std::vector<std::string_view> names_of(std::span<const std::string_view> names) {
+  return {names.begin(), names.end()};
+}
+
+std::string in_quotes(std::string_view s) {
+  return "\"" + std::string(s) + "\"";
+}
+
+// ---- value ranges ------------------------------------------------------------------------------
+
+struct Range {
+  double lo = -kInf;
+  double hi = kInf;
+  bool lo_open = false;
+  bool hi_open = false;
+
+  bool contains(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  std::string text() const {
+    const auto num = [](double v) { return tu::format_number(v); };
+    if (lo == -kInf && hi == kInf) return "a finite number";
+    if (hi == kInf) return std::string("a number ") + (lo_open ? "> " : ">= ") + num(lo);
+    if (lo == -kInf) return std::string("a number ") + (hi_open ? "< " : "<= ") + num(hi);
+    return std::string("a number in ") + (lo_open ? "(" : "[") + num(lo) + ", " + num(hi) +
+           (hi_open ? ")" : "]");
+  }
+};
+
+constexpr Range kFinite{};
+constexpr Range kPositive{0.0, kInf, true, false};
+constexpr Range kNonNegative{0.0, kInf, false, false};
+constexpr Range kNegative{-kInf, 0.0, false, true};
+constexpr Range kFraction{0.0, 1.0, false, true};         // [0, 1)
+constexpr Range kOpenFraction{0.0, 1.0, true, false};     // (0, 1]
+constexpr Range kClosedFraction{0.0, 1.0, false, false};  // [0, 1]
+
+// ---- key definitions ---------------------------------------------------------------------------
+
+using Reader = std::function<void(CaseConfig&, const toml::node&, const Site&)>;
+using Shower = std::function<std::string(CaseConfig&)>;
+using Predicate = std::function<bool(const CaseConfig&)>;
+
+struct KeyDef {
+  CaseKey info;
+  Predicate applies;  ///< empty: always
+  Reader read;
+  Shower show;
+};
+
+std::string display_path(const std::filesystem::path& p, const std::filesystem::path& base) {
+  if (base.empty()) return p.generic_string();
+  const std::filesystem::path rel = p.lexically_relative(base);
+  return rel.empty() ? p.generic_string() : rel.generic_string();
+}
+
+// Appends definitions for one table at a time; `table`, `condition` and `applies` hold for every
+// key added until they are changed.
+struct Defs {
+  std::vector<KeyDef> list;
+  std::string table;
+  std::string condition;
+  Predicate applies;
+
+  void begin(std::string_view t) {
+    table = std::string(t);
+    condition.clear();
+    applies = nullptr;
+  }
+
+  KeyDef& add(std::string_view key, std::string type, std::string allowed, Reader read,
+              Shower show) {
+    KeyDef d;
+    d.info = {table, std::string(key), std::move(type), std::move(allowed), false, condition};
+    d.applies = applies;
+    d.read = std::move(read);
+    d.show = std::move(show);
+    list.push_back(std::move(d));
+    return list.back();
+  }
+
+  /// A number in range; `allowed` overrides the range's text where another module checks the
+  /// range (forcing fields: make_forcing_field).
+  KeyDef& number(std::string_view key, Range range, std::function<double&(CaseConfig&)> ref,
+                 std::string allowed = {}) {
+    if (allowed.empty()) allowed = range.text();
+    return add(
+        key, "number", allowed,
+        [range, ref, allowed](CaseConfig& c, const toml::node& n, const Site& s) {
+          const double v = tu::read_number(n, s, allowed);
+          if (!range.contains(v)) {
+            tu::fail(tu::at(s, n), tu::format_number(v) + " is out of range", allowed);
+          }
+          ref(c) = v;
+        },
+        [ref](CaseConfig& c) { return tu::format_number(ref(c)); });
+  }
+
+  template <class T>
+  KeyDef& integer(std::string_view key, std::int64_t lo, std::int64_t hi,
+                  std::function<T&(CaseConfig&)> ref) {
+    // hi at the type's own limit means "no upper bound" for the message.
+    constexpr auto type_max = static_cast<std::int64_t>(std::min<std::uint64_t>(
+        static_cast<std::uint64_t>(std::numeric_limits<T>::max()),
+        static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())));
+    const std::string allowed =
+        hi >= type_max ? "an integer >= " + std::to_string(lo)
+                       : "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    return add(
+        key, "integer", allowed,
+        [lo, hi, ref, allowed](CaseConfig& c, const toml::node& n, const Site& s) {
+          const std::int64_t v = tu::read_integer(n, s, allowed);
+          if (v < lo || v > hi)
+            tu::fail(tu::at(s, n), std::to_string(v) + " is out of range", allowed);
+          ref(c) = static_cast<T>(v);
+        },
+        [ref](CaseConfig& c) { return std::to_string(ref(c)); });
+  }
+
+  KeyDef& boolean(std::string_view key, std::function<bool&(CaseConfig&)> ref) {
+    return add(
+        key, "boolean", "true or false",
+        [ref](CaseConfig& c, const toml::node& n, const Site& s) { ref(c) = tu::read_bool(n, s); },
+        [ref](CaseConfig& c) { return std::string(ref(c) ? "true" : "false"); });
+  }
+
+  /// One of a list of names; set receives the index into names.
+  KeyDef& name(std::string_view key, std::vector<std::string_view> names,
+               std::function<void(CaseConfig&, std::size_t)> set,
+               std::function<std::string_view(CaseConfig&)> get) {
+    std::string allowed = "one of " + tu::join(names);
+    return add(
+        key, "name", std::move(allowed),
+        [names, set](CaseConfig& c, const toml::node& n, const Site& s) {
+          set(c, tu::read_name(n, names, s));
+        },
+        [get](CaseConfig& c) { return std::string(get(c)); });
+  }
+
+  template <class E>
+  KeyDef& variant(std::string_view key, std::span<const VariantName<E>> table_,
+                  std::function<E&(CaseConfig&)> ref) {
+    return name(
+        key, names_of(table_),
+        [table_, ref](CaseConfig& c, std::size_t k) { ref(c) = table_[k].value; },
+        [table_, ref](CaseConfig& c) { return contact::variant_name(table_, ref(c)); });
+  }
+
+  /// A string; `problem` returns what is wrong with a value, or nothing.
+  KeyDef& text(std::string_view key, std::string allowed,
+               std::function<std::string&(CaseConfig&)> ref,
+               std::function<std::optional<std::string>(const std::string&)> problem) {
+    return add(
+        key, "string", allowed,
+        [allowed, ref, problem](CaseConfig& c, const toml::node& n, const Site& s) {
+          const std::string& v = tu::read_string(n, s, allowed);
+          if (problem) {
+            if (auto p = problem(v)) tu::fail(tu::at(s, n), *p, allowed);
+          }
+          ref(c) = v;
+        },
+        [ref](CaseConfig& c) { return ref(c); });
+  }
+
+  /// A path to an existing file, relative to the case file's folder.
+  KeyDef& input_path(std::string_view key, std::string allowed,
+                     std::function<std::filesystem::path&(CaseConfig&)> ref) {
+    return add(
+        key, "path", allowed,
+        [allowed, ref](CaseConfig& c, const toml::node& n, const Site& s) {
+          const std::string& v = tu::read_string(n, s, allowed);
+          if (v.empty()) tu::fail(tu::at(s, n), "is empty", allowed);
+          const std::filesystem::path p = c.base_dir / std::filesystem::path(v);
+          std::error_code ec;
+          if (!std::filesystem::is_regular_file(p, ec)) {
+            tu::fail(tu::at(s, n),
+                     in_quotes(v) + " is not a file (looked for " + in_quotes(p.string()) + ")",
+                     allowed);
+          }
+          ref(c) = p;
+        },
+        [ref](CaseConfig& c) { return display_path(ref(c), c.base_dir); });
+  }
+};
+
+// eq 17-18, 27-29 strength keys, shared by [bond] and [coast.strength].
+void strength_keys(Defs& d, const std::function<contact::Strength&(CaseConfig&)>& s) {
+  d.number("compressive_strength_Pa", kPositive,
+           [s](CaseConfig& c) -> double& { return s(c).compressive_Pa; });
+  d.number("tensile_strength_Pa", kNegative,
+           [s](CaseConfig& c) -> double& { return s(c).tensile_Pa; });
+  d.number("friction_coefficient", kNonNegative,
+           [s](CaseConfig& c) -> double& { return s(c).friction_coefficient; });
+  d.number("failure_rate_per_s", kNonNegative,
+           [s](CaseConfig& c) -> double& { return s(c).failure_rate_per_s; });
+  d.variant<contact::DurabilityMode>(
+      "durability_mode", contact::durability_mode_names(),
+      [s](CaseConfig& c) -> contact::DurabilityMode& { return s(c).mode; });
+  d.number("durability_threshold", kFraction,
+           [s](CaseConfig& c) -> double& { return s(c).threshold; });
+}
+
+// [forcing.<field>]: kind, turning angle and the keys of each kind (core/model/forcing_field.hpp;
+// ranges are checked by make_forcing_field, the allowed texts are docs/forcing-format.md's).
+void forcing_keys(Defs& d, std::string_view field_name, model::FieldConfig CaseConfig::*field) {
+  using model::FieldKind;
+  d.begin("forcing." + std::string(field_name));
+  d.name(
+      "kind", names_of(model::kFieldKindNames),
+      [field](CaseConfig& c, std::size_t k) {
+        (c.*field).kind = *model::field_kind_from_string(model::kFieldKindNames[k]);
+      },
+      [field](CaseConfig& c) { return model::to_string((c.*field).kind); });
+  d.number(
+      "turning_angle_deg", kFinite,
+      [field](CaseConfig& c) -> double& { return (c.*field).turning_angle_deg; },
+      "a number in [-180, 180]");
+  const auto when = [&](FieldKind kind) {
+    d.condition = "kind = " + in_quotes(model::to_string(kind));
+    d.applies = [field, kind](const CaseConfig& c) { return (c.*field).kind == kind; };
+  };
+  when(FieldKind::uniform);
+  d.number("east", kFinite, [field](CaseConfig& c) -> double& { return (c.*field).uniform.east; });
+  d.number("north", kFinite,
+           [field](CaseConfig& c) -> double& { return (c.*field).uniform.north; });
+  when(FieldKind::eddy);
+  d.number("centre_lon_deg", kFinite,
+           [field](CaseConfig& c) -> double& { return (c.*field).eddy.centre_lon_deg; });
+  d.number(
+      "centre_lat_deg", kFinite,
+      [field](CaseConfig& c) -> double& { return (c.*field).eddy.centre_lat_deg; },
+      "a number in [-90, 90]");
+  d.number(
+       "core_radius_m", kFinite,
+       [field](CaseConfig& c) -> double& { return (c.*field).eddy.core_radius_m; }, "a number > 0")
+      .info.required = true;
+  d.number(
+      "peak", kFinite, [field](CaseConfig& c) -> double& { return (c.*field).eddy.peak; },
+      "a number >= 0");
+  d.name(
+      "sense", names_of(model::kEddySenseNames),
+      [field](CaseConfig& c, std::size_t k) {
+        (c.*field).eddy.sense = *model::eddy_sense_from_string(model::kEddySenseNames[k]);
+      },
+      [field](CaseConfig& c) { return model::to_string((c.*field).eddy.sense); });
+  d.name(
+      "profile", names_of(model::kEddyProfileNames),
+      [field](CaseConfig& c, std::size_t k) {
+        (c.*field).eddy.profile = *model::eddy_profile_from_string(model::kEddyProfileNames[k]);
+      },
+      [field](CaseConfig& c) { return model::to_string((c.*field).eddy.profile); });
+  when(FieldKind::shear);
+  d.number("east_at_ref", kFinite,
+           [field](CaseConfig& c) -> double& { return (c.*field).shear.east_at_ref; });
+  d.number("east_rate_per_m", kFinite,
+           [field](CaseConfig& c) -> double& { return (c.*field).shear.east_rate_per_m; });
+  d.number("north", kFinite, [field](CaseConfig& c) -> double& { return (c.*field).shear.north; });
+  d.number(
+      "ref_lat_deg", kFinite,
+      [field](CaseConfig& c) -> double& { return (c.*field).shear.ref_lat_deg; },
+      "a number in [-90, 90]");
+  when(FieldKind::gridded);
+  d.input_path("file", "an HDF5 forcing file (docs/forcing-format.md), relative to the case file",
+               [field](CaseConfig& c) -> std::filesystem::path& { return (c.*field).gridded.file; })
+      .info.required = true;
+}
+
+std::optional<std::string> case_name_problem(const std::string& name) {
+  if (name.empty()) return std::string("is empty");
+  for (char ch : name) {
+    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '.' || ch == '-';
+    if (!ok) return in_quotes(name) + " contains '" + std::string(1, ch) + "'";
+  }
+  return std::nullopt;
+}
+
+std::vector<KeyDef> make_defs() {
+  Defs d;
+  using C = CaseConfig;
+
+  d.begin("case");
+  d.text(
+       "name", "lowercase letters, digits, '.' and '-', not empty",
+       [](C& c) -> std::string& { return c.name; }, case_name_problem)
+      .info.required = true;
+  d.text(
+      "description", "any string", [](C& c) -> std::string& { return c.description; }, nullptr);
+
+  d.begin("time");
+  d.number("dt_s", kPositive, [](C& c) -> double& { return c.time.dt_s; }).info.required = true;
+  d.number("t_end_s", kPositive, [](C& c) -> double& { return c.time.t_end_s; }).info.required =
+      true;
+  d.text(
+      "integrator", "a stepper name (qusi list integrators), not empty",
+      [](C& c) -> std::string& { return c.time.integrator; },
+      [](const std::string& v) -> std::optional<std::string> {
+        if (v.empty()) return std::string("is empty");
+        return std::nullopt;
+      });
+  d.boolean("force_dt", [](C& c) -> bool& { return c.time.force_dt; });
+
+  d.begin("output");
+  d.add(
+      "file", "path", "a path for the HDF5 output, relative to the working folder",
+      [](C& c, const toml::node& n, const Site& s) {
+        constexpr std::string_view allowed =
+            "a path for the HDF5 output, relative to the working folder";
+        const std::string& v = tu::read_string(n, s, allowed);
+        if (v.empty()) tu::fail(tu::at(s, n), "is empty", allowed);
+        c.output.file = v;
+      },
+      [](C& c) { return c.output.file.generic_string(); });
+  d.number("interval_s", kNonNegative, [](C& c) -> double& { return c.output.interval_s; });
+  d.number("energy_interval_s", kNonNegative,
+           [](C& c) -> double& { return c.output.energy_interval_s; });
+  d.integer<int>("deflate_level", 0, 9, [](C& c) -> int& { return c.output.deflate_level; });
+
+  d.begin("elements");
+  d.variant<ElementSource>("source", kSourceNames, [](C& c) -> ElementSource& {
+     return c.elements.source;
+   }).info.required = true;
+  d.condition = "source = \"file\"";
+  d.applies = [](const C& c) { return c.elements.source == ElementSource::file; };
+  d.input_path("file", "an element file (docs/element-format.md), relative to the case file",
+               [](C& c) -> std::filesystem::path& { return c.elements.file; })
+      .info.required = true;
+  d.condition = "source = \"builder\"";
+  d.applies = [](const C& c) { return c.elements.source == ElementSource::builder; };
+  {
+    std::vector<std::string_view> names;
+    for (const BuilderInfo& b : builders()) names.push_back(b.name);
+    d.name(
+         "builder", names,
+         [names](C& c, std::size_t k) { c.elements.builder = std::string(names[k]); },
+         [](C& c) { return std::string_view(c.elements.builder); })
+        .info.required = true;
+  }
+
+  d.begin("elements.lattice");
+  d.condition = "elements.source = \"lattice\"";
+  d.applies = [](const C& c) { return c.elements.source == ElementSource::lattice; };
+  d.integer<int>("rows", 1, std::numeric_limits<int>::max(),
+                 [](C& c) -> int& { return c.elements.lattice.rows; });
+  d.integer<int>("cols", 1, std::numeric_limits<int>::max(),
+                 [](C& c) -> int& { return c.elements.lattice.cols; });
+  d.number("side_m", kPositive, [](C& c) -> double& { return c.elements.lattice.side_m; });
+  d.number("centre_lon_deg", Range{-180.0, 360.0},
+           [](C& c) -> double& { return c.elements.lattice.centre_lon_deg; });
+  d.number("centre_lat_deg", Range{-90.0, 90.0},
+           [](C& c) -> double& { return c.elements.lattice.centre_lat_deg; });
+  d.number("perturbation", Range{0.0, 0.2, false, true},
+           [](C& c) -> double& { return c.elements.lattice.perturbation; });
+  d.integer<std::uint64_t>("seed", 0, std::numeric_limits<std::int64_t>::max(),
+                           [](C& c) -> std::uint64_t& { return c.elements.lattice.seed; });
+  d.number("thickness_m", kPositive,
+           [](C& c) -> double& { return c.elements.lattice.material.thickness_m; });
+  d.number("density_kg_m3", kPositive,
+           [](C& c) -> double& { return c.elements.lattice.material.density_kg_m3; });
+  d.number("youngs_modulus_Pa", kPositive,
+           [](C& c) -> double& { return c.elements.lattice.material.youngs_modulus_Pa; });
+  d.number("shear_modulus_Pa", kPositive,
+           [](C& c) -> double& { return c.elements.lattice.material.shear_modulus_Pa; });
+
+  d.begin("planet");
+  d.number("radius_m", kPositive, [](C& c) -> double& { return c.params.planet.radius_m; });
+  d.number("rotation_rate_rad_s", kFinite,
+           [](C& c) -> double& { return c.params.planet.rotation_rate_rad_s; });
+  d.number("gravity_m_s2", kNonNegative,
+           [](C& c) -> double& { return c.params.planet.gravity_m_s2; });
+
+  d.begin("model");
+  d.variant<model::Equations>("equations", kEquationsNames,
+                              [](C& c) -> model::Equations& { return c.params.equations; });
+  d.boolean("coriolis", [](C& c) -> bool& { return c.params.coriolis; });
+
+  d.begin("drag");
+  d.number("air_density_kg_m3", kNonNegative,
+           [](C& c) -> double& { return c.params.drag.air_density_kg_m3; });
+  d.number("air_drag_coefficient", kNonNegative,
+           [](C& c) -> double& { return c.params.drag.air_drag_coefficient; });
+  d.number("water_density_kg_m3", kNonNegative,
+           [](C& c) -> double& { return c.params.drag.water_density_kg_m3; });
+  d.number("water_drag_coefficient", kNonNegative,
+           [](C& c) -> double& { return c.params.drag.water_drag_coefficient; });
+
+  d.begin("bond");
+  d.variant<contact::BondNormal>("normal", contact::bond_normal_names(),
+                                 [](C& c) -> contact::BondNormal& { return c.params.bond.normal; });
+  d.number("viscosity_N_s_m3", kNonNegative,
+           [](C& c) -> double& { return c.params.bond.viscosity_N_s_m3; });
+  strength_keys(d, [](C& c) -> contact::Strength& { return c.params.bond.strength; });
+  d.number("alpha", kOpenFraction, [](C& c) -> double& { return c.params.bond.transition.alpha; });
+  d.number("beta", kClosedFraction, [](C& c) -> double& { return c.params.bond.transition.beta; });
+  d.variant<contact::TransitionRule>(
+      "transition", contact::transition_rule_names(),
+      [](C& c) -> contact::TransitionRule& { return c.params.bond.transition.rule; });
+  d.number("detection_rel_tol", Range{0.0, 1.0, true, true},
+           [](C& c) -> double& { return c.params.bond.detection_rel_tol; });
+
+  d.begin("collision");
+  d.number("friction_coefficient", kNonNegative,
+           [](C& c) -> double& { return c.params.collision.friction_coefficient; });
+  d.number("viscous_coefficient", kNonNegative,
+           [](C& c) -> double& { return c.params.collision.viscous_coefficient; });
+  d.variant<contact::FrictionCap>(
+      "friction_cap", contact::friction_cap_names(),
+      [](C& c) -> contact::FrictionCap& { return c.params.collision.cap; });
+  d.number("cap_time_s", kNonNegative,
+           [](C& c) -> double& { return c.params.collision.cap_time_s; });
+  d.number("weakening_gamma", kNonNegative,
+           [](C& c) -> double& { return c.params.collision.weakening.gamma; });
+  d.number("residual_threshold", kFraction,
+           [](C& c) -> double& { return c.params.collision.weakening.residual_threshold; });
+  d.variant<model::ContainmentPolicy>(
+      "containment", kContainmentNames,
+      [](C& c) -> model::ContainmentPolicy& { return c.params.collision.containment; });
+  d.number("skin_fraction", kPositive,
+           [](C& c) -> double& { return c.params.collision.skin_fraction; });
+
+  d.begin("coast");
+  d.boolean("bonded", [](C& c) -> bool& { return c.params.coast.bonded; });
+  d.number("friction_coefficient", kNonNegative,
+           [](C& c) -> double& { return c.params.coast.friction_coefficient; });
+  d.begin("coast.strength");
+  strength_keys(d, [](C& c) -> contact::Strength& { return c.params.coast.strength; });
+
+  d.begin("control");
+  d.number("target_stress_Pa", kFinite,
+           [](C& c) -> double& { return c.params.control.target_stress_Pa; });
+  d.number("gain", kNonNegative, [](C& c) -> double& { return c.params.control.gain; });
+  d.number("damping_rate_per_s", kNonNegative,
+           [](C& c) -> double& { return c.params.control.damping_rate_per_s; });
+
+  forcing_keys(d, "wind", &CaseConfig::wind);
+  forcing_keys(d, "ocean", &CaseConfig::ocean);
+  forcing_keys(d, "slope", &CaseConfig::slope);
+  return std::move(d.list);
+}
+
+const std::vector<KeyDef>& key_defs() {
+  static const std::vector<KeyDef> defs = make_defs();
+  return defs;
+}
+
+// [[elements.set]] keys (their own reader: they fill an ElementSet, not the CaseConfig).
+const std::vector<CaseKey>& set_keys() {
+  static const std::vector<CaseKey> keys = [] {
+    const std::string cond = "elements or group, not both";
+    const auto names = [](auto table) { return "one of " + tu::join(names_of(table)); };
+    return std::vector<CaseKey>{
+        {"elements.set", "elements", "array", "a non-empty array of element indices >= 0", false,
+         cond},
+        {"elements.set", "group", "integer", "an integer >= 0", false, cond},
+        {"elements.set", "kind", "name", names(element_kind_names()), false, ""},
+        {"elements.set", "new_group", "integer", "an integer >= 0", false, ""},
+        {"elements.set", "motion", "name", names(motion_names()), false, ""},
+        {"elements.set", "velocity_en_m_s", "array", "[east, north], finite numbers", false, ""},
+        {"elements.set", "spin_rad_s", "number", "a finite number", false, ""},
+        {"elements.set", "bond", "boolean", "true or false", false, ""},
+    };
+  }();
+  return keys;
+}
+
+// ---- tables ------------------------------------------------------------------------------------
+
+enum class Special : std::uint8_t {
+  none,
+  integrator_options,
+  builder_params,
+  element_sets,
+  forcing
+};
+
+struct TableDef {
+  std::string_view path;
+  std::vector<std::string_view> subtables;
+  Special special = Special::none;
+};
+
+// In the documented order (docs/case-format.md); parents before their subtables.
+const std::vector<TableDef>& table_defs() {
+  static const std::vector<TableDef> tables = {
+      {"case", {}},
+      {"time", {"integrator_options"}},
+      {"time.integrator_options", {}, Special::integrator_options},
+      {"output", {}},
+      {"elements", {"params", "lattice", "set"}},
+      {"elements.params", {}, Special::builder_params},
+      {"elements.lattice", {}},
+      {"elements.set", {}, Special::element_sets},
+      {"planet", {}},
+      {"model", {}},
+      {"drag", {}},
+      {"bond", {}},
+      {"collision", {}},
+      {"coast", {"strength"}},
+      {"coast.strength", {}},
+      {"control", {}},
+      {"forcing", {"wind", "ocean", "slope"}},
+      {"forcing.wind", {}, Special::forcing},
+      {"forcing.ocean", {}, Special::forcing},
+      {"forcing.slope", {}, Special::forcing},
+  };
+  return tables;
+}
+
+std::vector<std::string_view> top_level_tables() {
+  std::vector<std::string_view> out;
+  for (const TableDef& t : table_defs()) {
+    if (t.path.find('.') == std::string_view::npos) out.push_back(t.path);
+  }
+  return out;
+}
+
+// The node at a dotted path, or nullptr if a part is missing or not a table (parents are read
+// first and report a wrong type themselves).
+const toml::node* lookup(const toml::table& root, std::string_view path) {
+  const toml::table* t = &root;
+  while (true) {
+    const std::size_t dot = path.find('.');
+    const toml::node* n = t->get(path.substr(0, dot));
+    if (n == nullptr || dot == std::string_view::npos) return n;
+    t = n->as_table();
+    if (t == nullptr) return nullptr;
+    path.remove_prefix(dot + 1);
+  }
+}
+
+std::string table_label(std::string_view path) {
+  return "[" + std::string(path) + "]";
+}
+
+const BuilderInfo* find_builder(std::string_view name) {
+  for (const BuilderInfo& b : builders()) {
+    if (b.name == name) return &b;
+  }
+  return nullptr;
+}
+
+std::string format_pair(const Vec2& v) {
+  return "[" + tu::format_number(v.x()) + ", " + tu::format_number(v.y()) + "]";
+}
+
+// ---- the reader --------------------------------------------------------------------------------
+
+class Parser {
+ public:
+  Parser(CaseConfig& c, const toml::table& root, std::string file)
+      : c_(c), root_(root), file_(std::move(file)) {}
+
+  void run() {
+    const std::vector<std::string_view> top = top_level_tables();
+    tu::check_keys(root_, top, Site{file_, "top level", {}, 0});
+    for (const TableDef& t : table_defs()) read_table(t);
+  }
+
+ private:
+  void read_table(const TableDef& def) {
+    const std::string label = table_label(def.path);
+    const toml::node* node = lookup(root_, def.path);
+    Site site{file_, label, {}, 0};
+    if (def.special == Special::element_sets) {
+      if (node != nullptr) read_sets(*node);
+      return;
+    }
+    const toml::table* t = nullptr;
+    if (node != nullptr) {
+      t = &tu::read_table(*node, site, "a " + label + " table");
+      site.line = tu::line_of(*t);
+    }
+    if (def.path == "coast.strength") {
+      // Coast bonds have their own strength (Sect. 2.5); a key not given takes [bond]'s value.
+      c_.params.coast.strength = c_.params.bond.strength;
+    }
+    if (def.path == "elements.params" || def.path == "elements.lattice") {
+      const ElementSource wanted =
+          def.path == "elements.params" ? ElementSource::builder : ElementSource::lattice;
+      if (t != nullptr && c_.elements.source != wanted) {
+        tu::fail(
+            site,
+            "this table applies only with elements.source = " +
+                in_quotes(contact::variant_name<ElementSource>(kSourceNames, wanted)) +
+                " (elements.source is " +
+                in_quotes(contact::variant_name<ElementSource>(kSourceNames, c_.elements.source)) +
+                ")",
+            "");
+      }
+    }
+    switch (def.special) {
+      case Special::integrator_options:
+        if (t != nullptr) read_integrator_options(*t, site);
+        return;
+      case Special::builder_params:
+        if (t != nullptr) read_builder_params(*t, site);
+        return;
+      default:
+        break;
+    }
+    read_keys(def, t, site);
+    if (def.special == Special::forcing) check_forcing(def.path, t, site);
+    if (def.path == "output" && c_.output.file.empty()) c_.output.file = c_.name + ".h5";
+  }
+
+  void read_keys(const TableDef& def, const toml::table* t, const Site& site) {
+    std::vector<const KeyDef*> defs;
+    std::vector<std::string_view> keys;
+    for (const KeyDef& k : key_defs()) {
+      if (k.info.table != def.path) continue;
+      defs.push_back(&k);
+      if (std::find(keys.begin(), keys.end(), k.info.key) == keys.end()) keys.push_back(k.info.key);
+    }
+    keys.insert(keys.end(), def.subtables.begin(), def.subtables.end());
+    if (t != nullptr) tu::check_keys(*t, keys, site);
+    for (const KeyDef* k : defs) {
+      const toml::node* n = t != nullptr ? t->get(k->info.key) : nullptr;
+      const Site ks = tu::with_key(site, k->info.key);
+      if (k->applies && !k->applies(c_)) {
+        const bool other_applies = std::any_of(defs.begin(), defs.end(), [&](const KeyDef* o) {
+          return o->info.key == k->info.key && (!o->applies || o->applies(c_));
+        });
+        if (n != nullptr && !other_applies) {
+          tu::fail(tu::at(ks, *n), "does not apply here: only with " + k->info.condition,
+                   "leave it out, or change what it depends on");
+        }
+        continue;
+      }
+      if (n != nullptr) {
+        k->read(c_, *n, ks);
+      } else if (k->info.required) {
+        tu::fail(ks, "missing (required)", k->info.allowed);
+      }
+    }
+  }
+
+  void read_integrator_options(const toml::table& t, const Site& site) {
+    for (auto&& [k, v] : t) {
+      const Site ks = tu::at(tu::with_key(site, k.str()), v);
+      std::string value;
+      if (const auto* s = v.as_string()) {
+        value = s->get();
+      } else if (const auto* i = v.as_integer()) {
+        value = std::to_string(i->get());
+      } else if (v.is_floating_point()) {
+        value = tu::format_number(tu::read_number(v, ks, "a finite number"));
+      } else if (const auto* b = v.as_boolean()) {
+        value = b->get() ? "true" : "false";
+      } else {
+        tu::fail(ks, "is " + std::string(tu::type_name(v)) + ", expected a string or a number",
+                 "a string, number or boolean (the stepper checks the value)");
+      }
+      c_.time.integrator_options[std::string(k.str())] = value;
+    }
+  }
+
+  void read_builder_params(const toml::table& t, const Site& site) {
+    const BuilderInfo* b = find_builder(c_.elements.builder);
+    std::vector<std::string_view> names;
+    for (const BuilderParamInfo& p : b->params) names.push_back(p.name);
+    tu::check_keys(t, names, site);
+    for (auto&& [k, v] : t) {
+      const Site ks = tu::with_key(site, k.str());
+      c_.elements.builder_params[std::string(k.str())] =
+          tu::read_number(v, ks, "a finite number (see the builder's parameter list)");
+    }
+  }
+
+  void read_sets(const toml::node& node) {
+    const Site site{file_, "[[elements.set]]", {}, tu::line_of(node)};
+    const toml::array* a = node.as_array();
+    if (a == nullptr || (!a->empty() && !a->is_array_of_tables())) {
+      tu::fail(site,
+               "is " + std::string(tu::type_name(node)) + ", expected [[elements.set]] tables",
+               "one or more [[elements.set]] tables");
+    }
+    std::vector<std::string_view> keys;
+    for (const CaseKey& k : set_keys()) keys.push_back(k.key);
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::table& t = *a->get(i)->as_table();
+      const std::string label = "[[elements.set]] " + std::to_string(i);
+      Site s{file_, label, {}, tu::line_of(t)};
+      tu::check_keys(t, keys, s);
+      c_.elements.sets.push_back(read_set(t, s));
+    }
+  }
+
+  static ElementSet read_set(const toml::table& t, const Site& s) {
+    ElementSet set;
+    set.line = s.line;
+    const toml::node* elements = t.get("elements");
+    const toml::node* group = t.get("group");
+    constexpr std::string_view select_allowed =
+        "elements = [indices] or group = G (one of the two)";
+    if (elements == nullptr && group == nullptr) {
+      tu::fail(tu::with_key(s, "elements"), "missing (required: which elements the set changes)",
+               select_allowed);
+    }
+    if (elements != nullptr && group != nullptr) {
+      tu::fail(tu::at(tu::with_key(s, "group"), *group), "given together with 'elements'",
+               select_allowed);
+    }
+    const auto index = [](const toml::node& n, const Site& ks, std::string_view allowed) {
+      const std::int64_t v = tu::read_integer(n, ks, allowed);
+      if (v < 0 || v > std::numeric_limits<int>::max()) {
+        tu::fail(tu::at(ks, n), std::to_string(v) + " is out of range", allowed);
+      }
+      return static_cast<int>(v);
+    };
+    if (elements != nullptr) {
+      constexpr std::string_view allowed = "a non-empty array of element indices >= 0";
+      const Site ks = tu::at(tu::with_key(s, "elements"), *elements);
+      const toml::array* ea = elements->as_array();
+      if (ea == nullptr) {
+        tu::fail(ks, "is " + std::string(tu::type_name(*elements)) + ", expected an array",
+                 allowed);
+      }
+      if (ea->empty()) tu::fail(ks, "is empty", allowed);
+      for (const toml::node& e : *ea) set.elements.push_back(index(e, ks, allowed));
+    }
+    if (group != nullptr) {
+      set.group = index(*group, tu::at(tu::with_key(s, "group"), *group), "an integer >= 0");
+    }
+    if (const toml::node* n = t.get("kind")) {
+      const auto names = names_of(element_kind_names());
+      set.kind = element_kind_names()[tu::read_name(*n, names, tu::with_key(s, "kind"))].value;
+    }
+    if (const toml::node* n = t.get("new_group")) {
+      set.new_group = index(*n, tu::at(tu::with_key(s, "new_group"), *n), "an integer >= 0");
+    }
+    if (const toml::node* n = t.get("motion")) {
+      const auto names = names_of(motion_names());
+      set.motion = motion_names()[tu::read_name(*n, names, tu::with_key(s, "motion"))].value;
+    }
+    if (const toml::node* n = t.get("velocity_en_m_s")) {
+      constexpr std::string_view allowed = "[east, north], finite numbers";
+      const Site ks = tu::at(tu::with_key(s, "velocity_en_m_s"), *n);
+      const toml::array* va = n->as_array();
+      if (va == nullptr || va->size() != 2) {
+        tu::fail(ks,
+                 va == nullptr ? "is " + std::string(tu::type_name(*n)) + ", expected an array"
+                               : "has " + std::to_string(va->size()) + " entries, expected 2",
+                 allowed);
+      }
+      set.velocity_en_m_s = Vec2(tu::read_number(*va->get(0), ks, allowed),
+                                 tu::read_number(*va->get(1), ks, allowed));
+    }
+    if (const toml::node* n = t.get("spin_rad_s")) {
+      set.spin_rad_s = tu::read_number(*n, tu::with_key(s, "spin_rad_s"), "a finite number");
+    }
+    if (const toml::node* n = t.get("bond")) set.bond = tu::read_bool(*n, tu::with_key(s, "bond"));
+    return set;
+  }
+
+  // Build an analytic field once so that its ranges are checked with the case file's name and a
+  // line; gridded files are only checked for existence here and loaded by make_world_spec.
+  void check_forcing(std::string_view path, const toml::table* t, const Site& site) {
+    model::FieldConfig& f = path == "forcing.wind"    ? c_.wind
+                            : path == "forcing.ocean" ? c_.ocean
+                                                      : c_.slope;
+    f.radius_m = c_.params.planet.radius_m;
+    if (f.kind == model::FieldKind::gridded) return;
+    try {
+      (void)model::make_forcing_field(f);
+    } catch (const InputError& e) {
+      // make_forcing_field names "<label>.<kind>.<key>" or "<label>.<key>": find that key's line.
+      Site s = site;
+      const std::string what = e.what();
+      if (t != nullptr) {
+        for (auto&& [k, v] : *t) {
+          const std::string a = f.label + "." + std::string(model::to_string(f.kind)) + "." +
+                                std::string(k.str()) + " ";
+          const std::string b = f.label + "." + std::string(k.str()) + " ";
+          if (what.rfind(a, 0) == 0 || what.rfind(b, 0) == 0) s = tu::at(s, v);
+        }
+      }
+      tu::fail(s, what, "");
+    }
+  }
+
+  CaseConfig& c_;
+  const toml::table& root_;
+  std::string file_;
+};
+
+}  // namespace
+
+// ---- public API --------------------------------------------------------------------------------
+
+std::span<const contact::VariantName<ElementSource>> element_source_names() noexcept {
+  return kSourceNames;
+}
+
+std::span<const contact::VariantName<model::ElementKind>> element_kind_names() noexcept {
+  using model::ElementKind;
+  static const std::array<VariantName<ElementKind>, 3> names{{
+      {ElementKind::ice, model::to_string(ElementKind::ice), "free floe element"},
+      {ElementKind::coast, model::to_string(ElementKind::coast), "immovable boundary element"},
+      {ElementKind::control, model::to_string(ElementKind::control),
+       "stress-controlled boundary element"},
+  }};
+  return names;
+}
+
+std::span<const contact::VariantName<model::Motion>> motion_names() noexcept {
+  return kMotionNames;
+}
+
+std::span<const contact::VariantName<model::Equations>> equations_names() noexcept {
+  return kEquationsNames;
+}
+
+std::span<const contact::VariantName<model::ContainmentPolicy>> containment_names() noexcept {
+  return kContainmentNames;
+}
+
+std::span<const CaseKey> case_keys() {
+  static const std::vector<CaseKey> keys = [] {
+    std::vector<CaseKey> out;
+    for (const TableDef& t : table_defs()) {
+      if (t.special == Special::element_sets) {
+        out.insert(out.end(), set_keys().begin(), set_keys().end());
+      }
+      for (const KeyDef& k : key_defs()) {
+        if (k.info.table == t.path) out.push_back(k.info);
+      }
+    }
+    return out;
+  }();
+  return keys;
+}
+
+std::vector<std::pair<std::string, std::string>> CaseConfig::effective_parameters() const {
+  CaseConfig c = *this;  // the shared accessors take a mutable config; nothing is changed
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const TableDef& t : table_defs()) {
+    const std::string prefix = std::string(t.path) + ".";
+    switch (t.special) {
+      case Special::integrator_options:
+        for (const auto& [k, v] : c.time.integrator_options) out.emplace_back(prefix + k, v);
+        continue;
+      case Special::builder_params:
+        if (c.elements.source != ElementSource::builder) continue;
+        if (const BuilderInfo* b = find_builder(c.elements.builder)) {
+          for (const BuilderParamInfo& p : b->params) {
+            const auto it = c.elements.builder_params.find(std::string(p.name));
+            const double v = it != c.elements.builder_params.end() ? it->second : p.default_value;
+            out.emplace_back(prefix + std::string(p.name), tu::format_number(v));
+          }
+        } else {
+          for (const auto& [k, v] : c.elements.builder_params) {
+            out.emplace_back(prefix + k, tu::format_number(v));
+          }
+        }
+        continue;
+      case Special::element_sets:
+        for (std::size_t i = 0; i < c.elements.sets.size(); ++i) {
+          const ElementSet& s = c.elements.sets[i];
+          const std::string p = prefix + std::to_string(i) + ".";
+          if (!s.elements.empty()) {
+            std::string list = "[";
+            for (std::size_t k = 0; k < s.elements.size(); ++k) {
+              list += (k > 0 ? ", " : "") + std::to_string(s.elements[k]);
+            }
+            out.emplace_back(p + "elements", list + "]");
+          }
+          if (s.group) out.emplace_back(p + "group", std::to_string(*s.group));
+          if (s.kind) {
+            out.emplace_back(p + "kind",
+                             std::string(contact::variant_name(element_kind_names(), *s.kind)));
+          }
+          if (s.new_group) out.emplace_back(p + "new_group", std::to_string(*s.new_group));
+          if (s.motion) {
+            out.emplace_back(p + "motion",
+                             std::string(contact::variant_name(motion_names(), *s.motion)));
+          }
+          if (s.velocity_en_m_s)
+            out.emplace_back(p + "velocity_en_m_s", format_pair(*s.velocity_en_m_s));
+          if (s.spin_rad_s) out.emplace_back(p + "spin_rad_s", tu::format_number(*s.spin_rad_s));
+          if (s.bond) out.emplace_back(p + "bond", *s.bond ? "true" : "false");
+        }
+        continue;
+      default:
+        break;
+    }
+    for (const KeyDef& k : key_defs()) {
+      if (k.info.table != t.path) continue;
+      if (k.applies && !k.applies(c)) continue;
+      out.emplace_back(prefix + k.info.key, k.show(c));
+    }
+  }
+  return out;
+}
+
+CaseConfig parse_case_file(std::string_view text, std::string_view source_name,
+                           const std::filesystem::path& base_dir) {
+  CaseConfig c;
+  c.source = std::filesystem::path(source_name);
+  c.base_dir = base_dir;
+  const std::string file(source_name);
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream m;
+    m << file << ':' << e.source().begin.line << ':' << e.source().begin.column
+      << ": TOML syntax error: " << e.description()
+      << "; allowed: a complete TOML document (docs/case-format.md)";
+    throw InputError(m.str());
+  }
+  Parser(c, root, file).run();
+  return c;
+}
+
+CaseConfig read_case_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw InputError(path.string() + ": cannot open case file; allowed: a readable TOML file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_case_file(ss.str(), path.string(), path.parent_path());
+}
+
+model::WorldSpec make_world_spec(const CaseConfig& config) {
+  const std::string file =
+      config.source.empty() ? "case '" + config.name + "'" : config.source.string();
+  const double radius = config.params.planet.radius_m;
+
+  model::ElementFile records;
+  try {
+    switch (config.elements.source) {
+      case ElementSource::file:
+        records = model::read_element_file(config.elements.file);
+        break;
+      case ElementSource::lattice: {
+        HexLatticeSpec spec = config.elements.lattice;
+        spec.radius_m = radius;
+        records = hex_lattice(spec);
+        break;
+      }
+      case ElementSource::builder:
+        records = build_elements(config.elements.builder, config.elements.builder_params, radius);
+        break;
+    }
+  } catch (const InputError& e) {
+    throw InputError(file + ": [elements]: " + e.what());
+  }
+
+  model::WorldSpec spec;
+  spec.elements = model::make_elements(records, radius);
+  const int n = static_cast<int>(spec.elements.size());
+  spec.bondable = model::bond_flags(records);
+  std::vector<Vec2> velocity(n);
+  std::vector<double> spin(n);
+  for (int e = 0; e < n; ++e) {
+    velocity[e] = records.records[e].velocity_en_m_s;
+    spin[e] = records.records[e].spin_rad_s;
+  }
+  std::vector<std::optional<model::Motion>> motion(n);
+  std::vector<int> rate_set(n, -1);  // the last set that gave element e a velocity or spin
+
+  for (std::size_t si = 0; si < config.elements.sets.size(); ++si) {
+    const ElementSet& set = config.elements.sets[si];
+    const std::string label = "[[elements.set]] " + std::to_string(si);
+    const Site site{file, label, {}, set.line};
+    std::vector<int> selected;
+    if (!set.elements.empty()) {
+      for (int idx : set.elements) {
+        if (idx < 0 || idx >= n) {
+          tu::fail(tu::with_key(site, "elements"),
+                   "index " + std::to_string(idx) + " is out of range (the case has " +
+                       std::to_string(n) + " elements)",
+                   "indices 0 to " + std::to_string(n - 1));
+        }
+        selected.push_back(idx);
+      }
+    } else if (set.group) {
+      for (int e = 0; e < n; ++e) {
+        if (spec.elements[e].group == *set.group) selected.push_back(e);
+      }
+      if (selected.empty()) {
+        tu::fail(tu::with_key(site, "group"),
+                 "group " + std::to_string(*set.group) + " has no elements",
+                 "a group some element belongs to");
+      }
+    }
+    for (int e : selected) {
+      model::Element& el = spec.elements[e];
+      if (set.kind) el.kind = *set.kind;
+      if (set.new_group) el.group = *set.new_group;
+      if (set.motion) motion[e] = *set.motion;
+      if (set.velocity_en_m_s) velocity[e] = *set.velocity_en_m_s;
+      if (set.spin_rad_s) spin[e] = *set.spin_rad_s;
+      if (set.velocity_en_m_s || set.spin_rad_s) rate_set[e] = static_cast<int>(si);
+      if (set.bond) spec.bondable[e] = *set.bond ? 1 : 0;
+    }
+  }
+
+  spec.motion.resize(n);
+  spec.prescribed_omega.assign(n, Vec3::Zero());
+  for (int e = 0; e < n; ++e) {
+    model::Element& el = spec.elements[e];
+    const model::Motion m = motion[e].value_or(
+        el.kind == model::ElementKind::coast ? model::Motion::fixed : model::Motion::free);
+    spec.motion[e] = m;
+    if (rate_set[e] >= 0) {
+      const ElementSet& set = config.elements.sets[rate_set[e]];
+      if (m == model::Motion::fixed) {
+        tu::fail(Site{file, "[[elements.set]] " + std::to_string(rate_set[e]), "velocity_en_m_s",
+                      set.line},
+                 "element " + std::to_string(e) + " is fixed, so it cannot move",
+                 "a velocity or spin only for elements with motion = \"free\" or \"prescribed\"");
+      }
+      el.omega0_rad_s = model::omega_from_velocity(el.attitude0, velocity[e], spin[e], radius);
+    }
+    // Prescribed: the constant body rates that give the element's initial velocity and spin at
+    // its initial attitude (World: q(t) = q0 exp(t Ω)).
+    if (m == model::Motion::prescribed) spec.prescribed_omega[e] = el.omega0_rad_s;
+  }
+
+  spec.params = config.params;
+  const auto field = [&](model::FieldConfig f, std::string_view table) {
+    f.radius_m = radius;
+    try {
+      return model::make_forcing_field(f);
+    } catch (const InputError& e) {
+      throw InputError(file + ": " + std::string(table) + ": " + e.what());
+    }
+  };
+  spec.forcing.wind = field(config.wind, "[forcing.wind]");
+  spec.forcing.ocean = field(config.ocean, "[forcing.ocean]");
+  spec.forcing.slope = field(config.slope, "[forcing.slope]");
+  spec.nominal_dt_s = config.time.dt_s;
+  return spec;
+}
+
+}  // namespace qusi::cases
