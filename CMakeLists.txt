@@ -19,7 +19,8 @@ include(cmake/QusiVersion.cmake)
 # Dependencies: Debian 12 packages only (scripts/install-deps.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode nvecserial sunmatrixdense sunlinsoldense)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode nvecserial sunmatrixdense sunlinsoldense
+             sunlinsolspgmr)
 find_package(box2d 2.4 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(tomlplusplus 3 REQUIRED)

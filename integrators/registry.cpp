@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "core/model/errors.hpp"
+#include "integrators/arkode.hpp"
 #include "integrators/explicit.hpp"
 #include "integrators/odeint_steppers.hpp"
 #include "integrators/text_euler.hpp"
@@ -69,6 +70,7 @@ std::vector<StepperInfo> build_table() {
       {"odeint-velocity-verlet", "Boost.Odeint velocity_verlet on the second-order form in R^4",
        &make_odeint_velocity_verlet},
   };
+  t.insert(t.end(), arkode_steppers().begin(), arkode_steppers().end());
   return t;
 }
 
