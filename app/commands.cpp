@@ -4,6 +4,9 @@ namespace qusi::app {
 
 void register_commands(CLI::App& app, Commands& commands) {
   register_check_elements(app, commands);
+  register_run(app, commands);
+  register_list(app, commands);
+  register_audit(app, commands);
 }
 
 }  // namespace qusi::app

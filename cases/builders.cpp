@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "cases/lattice.hpp"
-#include "core/geom/gnomonic.hpp"
 #include "core/geom/quaternion.hpp"
 #include "core/geom/sphere.hpp"
 #include "core/model/errors.hpp"
@@ -21,13 +20,15 @@ double get(const BuilderParams& p, std::span<const BuilderParamInfo> info, std::
   return 0.0;
 }
 
-// A row of `count` regular hexagons (flat sides facing along the row) in the gnomonic plane of
-// (lon, lat), centred there; with gap_m = 0 neighbours share a side and bond, with gap_m > 0 they
-// are apart by that distance face to face.
+// A row of `count` regular hexagons running east, flat sides facing along the row, in the
+// gnomonic plane of (lon, lat) with x east and y north, centred there; with gap_m = 0 neighbours
+// share a side and bond, with gap_m > 0 they are apart by that distance face to face; stagger_m
+// shifts element k north by k·stagger_m (oblique contacts).
 constexpr std::array kHexRowParams = {
     BuilderParamInfo{"count", 2, "number of hexagons (>= 1)"},
     BuilderParamInfo{"side_m", 1000.0, "hexagon side length, m"},
     BuilderParamInfo{"gap_m", 0.0, "face-to-face gap between neighbours, m (0: bonded)"},
+    BuilderParamInfo{"stagger_m", 0.0, "northward shift of element k by k times this, m"},
     BuilderParamInfo{"lon_deg", 0.0, "centre longitude, degrees east"},
     BuilderParamInfo{"lat_deg", 80.0, "centre latitude, degrees north"},
     BuilderParamInfo{"thickness_m", 1.0, "ice thickness, m"},
@@ -41,9 +42,14 @@ model::ElementFile hexagon_row(const BuilderParams& p, double radius_m) {
   if (count < 1) throw InputError("builder hexagon-row: count must be an integer >= 1");
   if (!(s > 0.0)) throw InputError("builder hexagon-row: side_m must be > 0");
   if (!(gap >= 0.0)) throw InputError("builder hexagon-row: gap_m must be >= 0");
-  const geom::Quat frame = geom::initial_attitude(
+  const double stagger = get(p, kHexRowParams, "stagger_m");
+  const geom::Mat3 enu = geom::east_north_up(
       geom::unit_from_lonlat({geom::deg_to_rad(get(p, kHexRowParams, "lon_deg")),
                               geom::deg_to_rad(get(p, kHexRowParams, "lat_deg"))}));
+  // Gnomonic plane of the centre with x east, y north.
+  const auto to_sphere = [&](const geom::Vec2& v) {
+    return geom::Vec3(radius_m * enu.col(2) + v.x() * enu.col(0) + v.y() * enu.col(1)).normalized();
+  };
   const double apothem = 0.5 * std::sqrt(3.0) * s;
   const double pitch = 2.0 * apothem + gap;
   model::ElementFile file;
@@ -57,15 +63,15 @@ model::ElementFile hexagon_row(const BuilderParams& p, double radius_m) {
   const auto left = [&](int k) { return k * pitch - x0; };
   const auto right = [&](int k) { return gap == 0.0 ? left(k + 1) : left(k) + 2.0 * apothem; };
   for (int k = 0; k < count; ++k) {
-    const double l = left(k), r = right(k), c = 0.5 * (l + r);
+    const double l = left(k), r = right(k), c = 0.5 * (l + r), y0 = k * stagger;
     // Pointy-top hexagon, counter-clockwise from 30°: its flat faces (x = l, x = r) face the row.
-    const std::array<geom::Vec2, 6> verts = {geom::Vec2(r, 0.5 * s), geom::Vec2(c, s),
-                                             geom::Vec2(l, 0.5 * s), geom::Vec2(l, -0.5 * s),
-                                             geom::Vec2(c, -s),      geom::Vec2(r, -0.5 * s)};
+    const std::array<geom::Vec2, 6> verts = {
+        geom::Vec2(r, y0 + 0.5 * s), geom::Vec2(c, y0 + s), geom::Vec2(l, y0 + 0.5 * s),
+        geom::Vec2(l, y0 - 0.5 * s), geom::Vec2(c, y0 - s), geom::Vec2(r, y0 - 0.5 * s)};
     model::ElementRecord rec;
     rec.material = file.defaults;
     for (const geom::Vec2& v : verts) {
-      const geom::LonLat ll = geom::lonlat_from_unit(frame * geom::gnomonic_inverse(v, radius_m));
+      const geom::LonLat ll = geom::lonlat_from_unit(to_sphere(v));
       rec.vertices.push_back({geom::rad_to_deg(ll.lon_rad), geom::rad_to_deg(ll.lat_rad)});
     }
     file.records.push_back(std::move(rec));

@@ -5,7 +5,6 @@
 #include <sstream>
 #include <utility>
 
-#include "core/geom/gnomonic.hpp"
 #include "core/geom/quaternion.hpp"
 #include "core/geom/sphere.hpp"
 #include "core/model/errors.hpp"
@@ -46,7 +45,8 @@ model::ElementFile hex_lattice(const HexLatticeSpec& spec) {
   // Centre the patch on the centre point.
   const double x0 = 0.5 * (2.0 * (spec.cols - 1) + (spec.rows > 1 ? 1.0 : 0.0)) * hx;
   const double y0 = 0.5 * 3.0 * (spec.rows - 1) * hy;
-  const geom::Quat frame = geom::initial_attitude(geom::unit_from_lonlat(
+  // Gnomonic plane of the centre with x east and y north.
+  const geom::Mat3 enu = geom::east_north_up(geom::unit_from_lonlat(
       {geom::deg_to_rad(spec.centre_lon_deg), geom::deg_to_rad(spec.centre_lat_deg)}));
 
   std::map<std::pair<int, int>, model::LonLatDeg> cache;
@@ -63,8 +63,8 @@ model::ElementFile hex_lattice(const HexLatticeSpec& spec) {
       x += r * std::cos(a);
       y += r * std::sin(a);
     }
-    const geom::LonLat ll =
-        geom::lonlat_from_unit(frame * geom::gnomonic_inverse({x, y}, spec.radius_m));
+    const geom::LonLat ll = geom::lonlat_from_unit(
+        (spec.radius_m * enu.col(2) + x * enu.col(0) + y * enu.col(1)).normalized());
     model::LonLatDeg d{geom::rad_to_deg(ll.lon_rad), geom::rad_to_deg(ll.lat_rad)};
     cache.emplace(key, d);
     return d;

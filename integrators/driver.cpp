@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <string>
 
 #include "core/model/errors.hpp"
 
@@ -25,14 +26,18 @@ RunResult integrate(Stepper& stepper, Dynamics& dynamics, Vector& y, double t0, 
     const StepResult sr = stepper.step(dynamics, y, t, h);
     result.rhs_evaluations += sr.rhs_evaluations;
     const double t_new = adaptive ? t + sr.dt_taken_s : t_next;
-    if (auto fault = dynamics.state_fault(y)) {
+    const auto fail = [&](const std::string& what) {
       y = last_good;
       std::ostringstream msg;
-      msg << *fault << " at step " << result.steps + 1 << " (t = " << t_new << " s)";
+      msg << what << " at step " << result.steps + 1 << " (t = " << t_new << " s)";
       throw RunFault(msg.str());
-    }
+    };
+    // NaNs are caught before the discrete part sees them; the unit-quaternion test runs after
+    // after_step has projected q for the steppers that need it.
+    if (!y.allFinite()) fail(dynamics.state_fault(y).value_or("a non-finite state"));
     const model::StepReport report =
         dynamics.after_step(t_new, y, sr.dt_taken_s, !stepper.traits().keeps_unit_quaternion);
+    if (auto fault = dynamics.state_fault(y)) fail(*fault);
     if (report.topology_changed) stepper.reset();
     t = t_new;
     ++result.steps;

@@ -211,7 +211,8 @@ StepResult ExplicitRungeKutta::step_lie(Dynamics& dynamics, Vector& y, double t,
 // ---- Lie-group velocity Verlet ----------------------------------------------------------------
 
 const StepperTraits& LieVerlet::traits() const noexcept {
-  static const StepperTraits t{2, false, false, true, true};
+  // Second order for position-dependent forces, first order in velocity-dependent ones.
+  static const StepperTraits t{1, false, false, true, true, 2};
   return t;
 }
 

@@ -112,7 +112,8 @@ class OdeintVelocityVerlet final : public Stepper {
  public:
   std::string_view name() const noexcept override { return "odeint-velocity-verlet"; }
   const StepperTraits& traits() const noexcept override {
-    static const StepperTraits t{2, false, false, true, false};
+    // Second order for position-dependent forces, first order in velocity-dependent ones.
+    static const StepperTraits t{1, false, false, true, false, 2};
     return t;
   }
   StepResult step(Dynamics& dynamics, Vector& y, double t, double dt) override {

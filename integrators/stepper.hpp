@@ -21,6 +21,12 @@ struct StepperTraits {
   bool adaptive = false;               ///< chooses its own step below the requested one
   bool symplectic = false;             ///< symplectic for a separable Hamiltonian in (q, Ω)
   bool keeps_unit_quaternion = false;  ///< |q| = 1 without after_step renormalisation
+  /// Order when every acceleration depends on position only (no drag, damping, Coriolis or
+  /// gyroscopic terms): higher than `order` for Verlet-type schemes, 0 meaning "same as order".
+  int conservative_order = 0;
+  int order_for(bool position_forces_only) const noexcept {
+    return position_forces_only && conservative_order > 0 ? conservative_order : order;
+  }
 };
 
 struct StepResult {

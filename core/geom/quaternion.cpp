@@ -82,7 +82,9 @@ Quat move_element(const Quat& p, const Vec3& omega_body_rad_s, double dt_s,
       break;
     }
   }
-  assert(std::abs(out.norm() - 1.0) < 1e-14);
+  // Unit to rounding, unless the rotation is absurd (non-finite or overflowing rates of a run that
+  // has blown up; the driver reports that state and stops).
+  assert(!(std::abs(dt_s) * omega_body_rad_s.norm() < 1e100) || std::abs(out.norm() - 1.0) < 1e-14);
   return out;
 }
 

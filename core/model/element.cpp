@@ -1,6 +1,8 @@
 #include "core/model/element.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/geom/gnomonic.hpp"
 #include "core/geom/quaternion.hpp"
@@ -69,8 +71,11 @@ Element make_element(std::span<const Vec3> vertex_units, double radius_m, Elemen
     }
     const geom::AreaMoments am = geom::area_moments(e.vertices_m);
     const double size = std::sqrt(std::abs(am.area_m2));
-    // 1e-13 of the element size is ~1e3 ulps of the coordinates: below that the offset is noise.
-    if (am.centroid_m.norm() <= 1e-13 * size || !std::isfinite(size)) break;
+    // Below max(1e-13 of the size, 16 R ε) the offset is rounding: the tangent point itself is
+    // only known to ~R ε (1.4e-9 m on Earth), so further passes cannot improve it.
+    const double floor =
+        std::max(1e-13 * size, 16.0 * radius_m * std::numeric_limits<double>::epsilon());
+    if (am.centroid_m.norm() <= floor || !std::isfinite(size)) break;
     c = e.attitude0 * geom::gnomonic_inverse(am.centroid_m, radius_m);
   }
   return e;

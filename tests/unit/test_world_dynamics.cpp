@@ -33,7 +33,10 @@ Vec2 velocity_en(const World& w, int e, const Vector& y) {
 
 TEST(WorldDynamics, WindFromTheWestPushesEast) {
   WorldSpec ws = hexagon_row(1, 0.0);
-  ws.forcing.wind = make_forcing_field({.label = "wind", .uniform = {10.0, 0.0}});
+  FieldConfig wind;
+  wind.label = "wind";
+  wind.uniform = {10.0, 0.0};
+  ws.forcing.wind = make_forcing_field(wind);
   World world(std::move(ws));
   WorldDynamics dyn(world);
   Vector y = world.initial_state(), f;

@@ -1,0 +1,255 @@
+#include "app/runner.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "core/model/errors.hpp"
+#include "core/model/run_output.hpp"
+#include "integrators/driver.hpp"
+#include "integrators/registry.hpp"
+
+namespace qusi::app {
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void on_sigint(int) {
+  g_interrupted.store(true);
+}
+
+// Installs a SIGINT handler for the duration of a run, so Ctrl-C ends the run cleanly with the
+// state at that step saved.
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    g_interrupted.store(false);
+    previous_ = std::signal(SIGINT, on_sigint);
+  }
+  ~InterruptGuard() { std::signal(SIGINT, previous_); }
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+ private:
+  void (*previous_)(int);
+};
+
+class Progress {
+ public:
+  Progress(bool on, double t0, double t_end) : on_(on), t0_(t0), t_end_(t_end) {
+    start_ = last_ = std::chrono::steady_clock::now();
+  }
+  void update(std::int64_t steps, double t) {
+    if (!on_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_ < std::chrono::milliseconds(200) && t < t_end_) return;
+    last_ = now;
+    const double wall = std::chrono::duration<double>(now - start_).count();
+    const double frac = (t - t0_) / (t_end_ - t0_);
+    const double rate = wall > 0 ? static_cast<double>(steps - first_steps_) / wall : 0.0;
+    const double eta = frac > 0 ? wall * (1.0 - frac) / frac : 0.0;
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(std::round(frac * kWidth));
+    std::fprintf(stderr, "\r[%.*s%*s] %5.1f%%  t = %.6g s  %.3g steps/s  ETA %.0f s ", filled,
+                 "##############################", kWidth - filled, "", 100.0 * frac, t, rate, eta);
+    std::fflush(stderr);
+  }
+  void set_first(std::int64_t s) { first_steps_ = s; }
+  void finish() {
+    if (on_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool on_;
+  double t0_, t_end_;
+  std::int64_t first_steps_ = 0;
+  std::chrono::steady_clock::time_point start_, last_;
+};
+
+// Saves frames and energy rows at their intervals; stops on SIGINT.
+class Recorder final : public integrators::StepObserver {
+ public:
+  Recorder(model::WorldDynamics& dyn, integrators::Stepper& stepper, model::RunWriter* writer,
+           double frame_interval, double energy_interval, double dt, double e0, Progress& progress,
+           RunSummary& summary)
+      : dyn_(dyn),
+        stepper_(stepper),
+        writer_(writer),
+        frame_interval_(frame_interval),
+        energy_interval_(energy_interval),
+        dt_(dt),
+        e0_(e0),
+        progress_(progress),
+        summary_(summary) {}
+
+  bool on_step(std::int64_t step, double t, const model::Vector& y,
+               const model::StepReport& /*report*/) override {
+    last_step_ = step;
+    last_t_ = t;
+    if (due(t, energy_interval_, next_energy_)) record_energy(step, t, y);
+    if (writer_ && frame_interval_ > 0.0 && due(t, frame_interval_, next_frame_)) {
+      writer_->write_frame(step, t, y, dyn_, stepper_.save_state());
+      last_frame_step_ = step;
+    }
+    progress_.update(step, t);
+    if (g_interrupted.load()) {
+      summary_.interrupted = true;
+      return false;
+    }
+    return true;
+  }
+
+  void record_energy(std::int64_t step, double t, const model::Vector& y) {
+    const model::EnergySnapshot e = dyn_.energies(t, y);
+    const double residual = (e.total_J() - e0_) - e.inputs_J() + e.losses_J();
+    summary_.max_abs_residual_J = std::max(summary_.max_abs_residual_J, std::abs(residual));
+    summary_.final = e;
+    if (writer_) writer_->write_energy(step, t, e, residual);
+    last_energy_step_ = step;
+  }
+
+  // Output times are whole multiples of the interval, so a restarted run saves at the same times.
+  bool due(double t, double interval, double& next) const {
+    if (interval <= 0.0) return true;
+    if (next < 0.0) next = (std::floor(t / interval + 1e-9) + 1.0) * interval;
+    if (t + 1e-9 * dt_ < next) return false;
+    next = (std::floor(t / interval + 1e-9) + 1.0) * interval;
+    return true;
+  }
+  void start_at(double t) {
+    next_frame_ = (std::floor(t / frame_interval_ + 1e-9) + 1.0) * frame_interval_;
+    next_energy_ = energy_interval_ > 0
+                       ? (std::floor(t / energy_interval_ + 1e-9) + 1.0) * energy_interval_
+                       : 0;
+  }
+  std::int64_t last_step_ = -1, last_frame_step_ = -1, last_energy_step_ = -1;
+  double last_t_ = 0.0;
+
+ private:
+  model::WorldDynamics& dyn_;
+  integrators::Stepper& stepper_;
+  model::RunWriter* writer_;
+  double frame_interval_, energy_interval_, dt_, e0_;
+  double next_frame_ = -1.0, next_energy_ = -1.0;
+  Progress& progress_;
+  RunSummary& summary_;
+};
+
+}  // namespace
+
+double stiffness_dt_limit(const model::World& world) {
+  const double w2 = world.max_stiffness_rate2();
+  return w2 > 0.0 ? 1.0 / std::sqrt(w2) : std::numeric_limits<double>::infinity();
+}
+
+RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& options) {
+  cases::CaseConfig config = config_in;
+  if (options.integrator) config.time.integrator = *options.integrator;
+  if (options.dt_s) config.time.dt_s = *options.dt_s;
+  if (options.t_end_s) config.time.t_end_s = *options.t_end_s;
+  if (options.output) config.output.file = *options.output;
+  const double dt = config.time.dt_s;
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError("dt must be a finite number > 0 s");
+  if (!(config.time.t_end_s > 0.0)) throw InputError("t_end must be a finite number > 0 s");
+
+  // Everything that can be refused is checked before the output file is created.
+  model::World world(cases::make_world_spec(config));
+  std::unique_ptr<integrators::Stepper> stepper =
+      integrators::make_stepper(config.time.integrator, config.time.integrator_options);
+  RunSummary summary;
+  summary.integrator = config.time.integrator;
+  summary.dt_limit_s = stiffness_dt_limit(world);
+  if (dt > summary.dt_limit_s && !(options.force_dt || config.time.force_dt)) {
+    std::ostringstream msg;
+    msg << config.source.string() << ": time.dt_s = " << dt
+        << " s exceeds the stiffness limit 1/omega_max = " << summary.dt_limit_s
+        << " s (omega_max from the stiffest bond or contact; the text's scheme is unstable "
+           "above 2/omega_max); lower dt, or pass --force-dt (time.force_dt = true) to run anyway";
+    throw InputError(msg.str());
+  }
+  model::WorldDynamics dyn(world);
+  model::Vector y = world.initial_state();
+  double t0 = 0.0;
+  std::int64_t step0 = 0;
+  std::unique_ptr<model::RunWriter> writer;
+  double e0 = 0.0;
+  summary.bonds_initial = static_cast<int>(world.bonds().size());
+  if (options.restart) {
+    const model::RestartPoint r = model::read_restart(*options.restart, options.restart_frame);
+    if (r.y.size() != y.size()) {
+      throw InputError(options.restart->string() + ": the saved state does not match this case (" +
+                       std::to_string(r.y.size()) + " values, the case needs " +
+                       std::to_string(y.size()) + ")");
+    }
+    world.restore_contacts(r.bonds, r.memory, r.damage_loss_J, r.t_s, r.y);
+    y = r.y;
+    t0 = r.t_s;
+    step0 = r.step;
+    stepper->restore_state(r.stepper_state);
+    const model::EnergySeries es = model::read_energy(*options.restart);
+    if (es.rows.empty()) throw InputError(options.restart->string() + ": no energy rows");
+    e0 = es.rows.front()[4];  // total_J at t = 0
+    if (options.write_output) writer = std::make_unique<model::RunWriter>(*options.restart, r);
+    summary.output = *options.restart;
+  } else {
+    e0 = dyn.energies(0.0, y).total_J();
+    if (options.write_output) {
+      if (config.output.file.empty()) config.output.file = config.name + ".h5";
+      writer = std::make_unique<model::RunWriter>(
+          config.output.file, options.overwrite,
+          model::RunMetadata{config.name, config.time.integrator, config.effective_parameters()},
+          world, config.output.deflate_level);
+      summary.output = config.output.file;
+    }
+  }
+  summary.initial = dyn.energies(t0, y);
+
+  InterruptGuard guard;
+  Progress progress(options.progress, t0, config.time.t_end_s);
+  progress.set_first(step0);
+  Recorder rec(dyn, *stepper, writer.get(), config.output.interval_s,
+               config.output.energy_interval_s, dt, e0, progress, summary);
+  if (!options.restart) {
+    rec.record_energy(0, 0.0, y);
+    if (writer) writer->write_frame(0, 0.0, y, dyn, stepper->save_state());
+  }
+  rec.start_at(t0);
+  const auto wall0 = std::chrono::steady_clock::now();
+  integrators::RunResult result;
+  try {
+    result =
+        integrators::integrate(*stepper, dyn, y, t0, config.time.t_end_s, dt, &rec, step0, 0.0);
+  } catch (const RunFault&) {
+    // y holds the last good state; save it so the file shows where the run stopped.
+    progress.finish();
+    if (writer && rec.last_step_ > rec.last_frame_step_ && rec.last_step_ >= 0) {
+      writer->write_frame(rec.last_step_, rec.last_t_, y, dyn, stepper->save_state());
+    }
+    throw;
+  }
+  progress.finish();
+  summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  summary.steps = result.steps;
+  summary.t_end_s = result.t_s;
+  summary.rhs_evaluations = result.rhs_evaluations;
+  if (rec.last_energy_step_ != result.steps) rec.record_energy(result.steps, result.t_s, y);
+  if (writer && rec.last_frame_step_ != result.steps) {
+    writer->write_frame(result.steps, result.t_s, y, dyn, stepper->save_state());
+  }
+  if (writer) {
+    writer->write_events(world);
+    writer->flush();
+    summary.frames = writer->frames();
+  }
+  summary.bonds_final = static_cast<int>(world.bonds().size());
+  return summary;
+}
+
+}  // namespace qusi::app

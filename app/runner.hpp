@@ -1,0 +1,54 @@
+// Running a case: build the world, check dt, pick the stepper, integrate with HDF5 output, the
+// energy budget and a progress bar, restart from a saved frame. `qusi run` and the suite use it.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "cases/case_config.hpp"
+#include "core/model/world_dynamics.hpp"
+
+namespace qusi::app {
+
+struct RunOptions {
+  std::optional<std::string> integrator;        ///< overrides time.integrator
+  std::optional<double> dt_s;                   ///< overrides time.dt_s
+  std::optional<double> t_end_s;                ///< overrides time.t_end_s
+  std::optional<std::filesystem::path> output;  ///< overrides output.file
+  bool overwrite = false;                       ///< replace an existing output file
+  bool force_dt = false;                        ///< accept a dt above the stiffness limit
+  /// Continue the run saved in this file (the output continues in it) from restart_frame
+  /// (−1: its last frame).
+  std::optional<std::filesystem::path> restart;
+  std::int64_t restart_frame = -1;
+  bool progress = false;     ///< progress bar (steps/s, ETA) on stderr
+  bool write_output = true;  ///< false: run without an HDF5 file (tests, audits)
+};
+
+struct RunSummary {
+  std::string integrator;
+  std::filesystem::path output;
+  std::int64_t steps = 0;
+  double t_end_s = 0.0;
+  double wall_s = 0.0;
+  std::int64_t rhs_evaluations = 0;
+  std::int64_t frames = 0;
+  model::EnergySnapshot initial, final;
+  double max_abs_residual_J = 0.0;  ///< largest |budget residual| over the energy rows
+  double dt_limit_s = 0.0;          ///< the stiffness limit 1/ω_max
+  int bonds_initial = 0, bonds_final = 0;
+  bool interrupted = false;  ///< stopped by SIGINT; the output holds the state at the stop
+};
+
+/// The dt limit used by the check: 1/ω_max, half the stability limit 2/ω_max of the text's
+/// (symplectic-Euler) scheme, where ω_max² is the largest k/m of any bond or candidate contact.
+double stiffness_dt_limit(const model::World& world);
+
+/// Run a case. Bad input (including a dt above the limit without force_dt) throws InputError
+/// before any file is written; a fault during the run (NaN, an element off the sphere,
+/// containment) saves the last good frame and throws RunFault.
+RunSummary run_case(const cases::CaseConfig& config, const RunOptions& options);
+
+}  // namespace qusi::app

@@ -1,0 +1,141 @@
+// End-to-end runs through the runner that `qusi run` uses: HDF5 output, bitwise restart with
+// failing bonds and collision memory, refusal of bad input before anything is written, and a
+// fault that stops the run with the last good frame saved.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "app/runner.hpp"
+#include "cases/case_config.hpp"
+#include "core/model/errors.hpp"
+#include "core/model/h5.hpp"
+#include "core/model/run_output.hpp"
+
+namespace qusi::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A 6 x 6 bonded sheet in a strong wind with weak bonds: bonds fail in tension and in shear
+// during the run, failed pairs collide, so the restart must carry bonds, durability and memory.
+constexpr const char* kCase = R"(
+[case]
+name = "restart-check"
+[time]
+dt_s = 0.2
+t_end_s = 40.0
+[output]
+interval_s = 4.0
+energy_interval_s = 1.0
+[elements]
+source = "lattice"
+[elements.lattice]
+rows = 6
+cols = 6
+side_m = 1000.0
+centre_lon_deg = -170.0
+centre_lat_deg = 72.0
+perturbation = 0.1
+seed = 3
+[[elements.set]]
+elements = [0, 1, 2, 3, 4, 5]
+motion = "fixed"
+[bond]
+tensile_strength_Pa = -3.0e3
+compressive_strength_Pa = 2.0e4
+failure_rate_per_s = 0.5
+[forcing.wind]
+kind = "uniform"
+east = 5.0
+north = -40.0
+)";
+
+class RunTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("qusi-run-test-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  cases::CaseConfig config() const {
+    return cases::parse_case_file(kCase, "restart-check.toml", dir_);
+  }
+  fs::path dir_;
+};
+
+std::vector<double> read_all(const fs::path& f, const char* path) {
+  return model::h5::File::open_read_only(f).read<double>(path).values;
+}
+
+TEST_F(RunTest, RestartFromAFrameIsBitwiseIdentical) {
+  RunOptions full;
+  full.output = dir_ / "full.h5";
+  const RunSummary s = run_case(config(), full);
+  ASSERT_GT(s.bonds_initial, s.bonds_final) << "the case must break bonds to test their restart";
+  // Frames every 4 s: restart from t = 12 s, before some of the failures.
+  fs::copy_file(dir_ / "full.h5", dir_ / "part.h5");
+  RunOptions cont;
+  cont.restart = dir_ / "part.h5";
+  cont.restart_frame = 3;
+  run_case(config(), cont);
+  for (const char* ds :
+       {"frames/t_s", "frames/y", "frames/damage_loss_J", "energy/total_J", "energy/residual_J",
+        "contacts/energy_J", "contacts/durability", "events/t_s"}) {
+    const auto a = read_all(dir_ / "full.h5", ds);
+    const auto b = read_all(dir_ / "part.h5", ds);
+    ASSERT_EQ(a.size(), b.size()) << ds;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      ASSERT_EQ(a[k], b[k]) << ds << " differs at " << k;  // bit for bit, not approximately
+    }
+  }
+  const auto events = read_all(dir_ / "full.h5", "events/t_s");
+  ASSERT_FALSE(events.empty());
+  EXPECT_GT(events.back(), 12.0) << "some failures must happen after the restart frame";
+}
+
+TEST_F(RunTest, ExistingOutputIsNeverOverwritten) {
+  RunOptions o;
+  o.output = dir_ / "out.h5";
+  { std::ofstream(dir_ / "out.h5") << "precious"; }
+  EXPECT_THROW(run_case(config(), o), InputError);
+  std::ifstream in(dir_ / "out.h5");
+  std::string text;
+  in >> text;
+  EXPECT_EQ(text, "precious");
+  o.overwrite = true;
+  EXPECT_NO_THROW(run_case(config(), o));
+}
+
+TEST_F(RunTest, TooLargeTimeStepIsRefusedWithTheEstimateAndNothingIsWritten) {
+  RunOptions o;
+  o.output = dir_ / "big-dt.h5";
+  o.dt_s = 5.0;
+  try {
+    run_case(config(), o);
+    FAIL() << "dt above the stiffness limit was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("stiffness limit"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--force-dt"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "big-dt.h5"));
+}
+
+TEST_F(RunTest, UnstableRunStopsWithTheLastGoodFrameSaved) {
+  RunOptions o;
+  o.output = dir_ / "unstable.h5";
+  o.dt_s = 20.0;  // ~30x the stiffness limit: the text's scheme blows up within a few steps
+  o.t_end_s = 4000.0;
+  o.force_dt = true;
+  EXPECT_THROW(run_case(config(), o), RunFault);
+  // The file opens and its last frame is finite.
+  const auto y = read_all(dir_ / "unstable.h5", "frames/y");
+  ASSERT_FALSE(y.empty());
+  for (double v : y) ASSERT_TRUE(std::isfinite(v));
+  const auto t = read_all(dir_ / "unstable.h5", "frames/t_s");
+  EXPECT_GT(t.back(), 0.0);
+}
+
+}  // namespace
+}  // namespace qusi::app

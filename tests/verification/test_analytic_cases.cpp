@@ -1,0 +1,77 @@
+// The fast verification tier (label verification): every analytic case passes its physical
+// checks with its own integrator, a set of steppers shows its declared order on smooth cases,
+// and the energy budget closes at the declared order. Each assertion fails when a sign, a law or
+// a stepper is broken (the closing note of issue 5 lists the breakages tried).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "verification/analytic_cases.hpp"
+#include "verification/audits.hpp"
+
+namespace qusi::verification {
+namespace {
+
+class AnalyticCaseTest : public ::testing::TestWithParam<const AnalyticCase*> {};
+
+TEST_P(AnalyticCaseTest, PassesItsPhysicalChecks) {
+  const AnalyticCase& c = *GetParam();
+  RunSettings s;
+  const CaseRun r = run_analytic(c, s);
+  ASSERT_FALSE(r.failed) << r.failure;
+  ASSERT_FALSE(r.checks.empty());
+  for (const Check& k : r.checks) {
+    EXPECT_TRUE(k.pass) << c.name << ": " << k.name << " = " << k.value << " (limit " << k.limit
+                        << "; " << k.reason << ")";
+  }
+}
+
+// Every case in the table, with no list to keep in step.
+std::vector<const AnalyticCase*> all_cases() {
+  std::vector<const AnalyticCase*> out;
+  for (const AnalyticCase& c : analytic_cases()) out.push_back(&c);
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, AnalyticCaseTest, ::testing::ValuesIn(all_cases()),
+                         [](const auto& param_info) {
+                           std::string n(param_info.param->name);
+                           for (char& ch : n) {
+                             if (ch == '-') ch = '_';
+                           }
+                           return n;
+                         });
+
+// Declared order on a position-only oscillator (the bond) and on a velocity-dependent one
+// (Coriolis), for every fixed-step stepper family.
+TEST(ConvergenceTier, SteppersShowTheirDeclaredOrder) {
+  AuditOptions o;
+  o.cases = {"verify-bond-oscillation", "verify-inertial-75n"};
+  o.integrators = {"text-euler", "forward-euler", "symplectic-euler", "ab2",
+                   "ab3",        "rk4-project",   "lie-heun",         "lie-rk3",
+                   "lie-rk4",    "lie-verlet",    "odeint-rk4",       "odeint-velocity-verlet",
+                   "arkode-erk"};
+  const auto rows = convergence_audit(o);
+  ASSERT_EQ(rows.size(), o.cases.size() * o.integrators.size());
+  for (const ConvergenceRow& r : rows) {
+    ASSERT_FALSE(std::isnan(r.observed_order))
+        << r.case_name << " " << r.integrator << ": errors at the floor, order not measured";
+    EXPECT_TRUE(r.pass) << r.case_name << " " << r.integrator << ": observed order "
+                        << r.observed_order << ", declared " << r.declared_order;
+  }
+}
+
+TEST(EnergyTier, BudgetClosesAtTheDeclaredOrder) {
+  AuditOptions o;
+  o.cases = {"verify-bond-damped", "verify-drag-terminal-coriolis", "verify-bond-scissor"};
+  o.integrators = {"text-euler", "lie-rk4", "lie-verlet"};
+  const auto rows = energy_audit(o);
+  ASSERT_EQ(rows.size(), 9u);
+  for (const EnergyRow& r : rows) {
+    EXPECT_TRUE(r.pass) << r.case_name << " " << r.integrator << ": " << r.value << " (" << r.note
+                        << ")";
+  }
+}
+
+}  // namespace
+}  // namespace qusi::verification

@@ -1,0 +1,287 @@
+#include "verification/audits.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/model/errors.hpp"
+#include "integrators/arkode.hpp"
+#include "integrators/registry.hpp"
+#include "verification/analytic_cases.hpp"
+
+namespace qusi::verification {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool selected(const std::vector<std::string>& wanted, std::string_view name) {
+  return wanted.empty() || std::find(wanted.begin(), wanted.end(), name) != wanted.end();
+}
+
+// Observed order from the finest pair of errors both above 5× the floor (an error within a few
+// floors is part round-off, which would bias the ratio towards 1).
+double observed_order(const std::vector<double>& errors, const std::vector<double>& steps,
+                      double floor) {
+  for (std::size_t k = errors.size() - 1; k >= 1; --k) {
+    if (errors[k] > 5.0 * floor && errors[k - 1] > 5.0 * floor && std::isfinite(errors[k - 1])) {
+      return std::log(errors[k - 1] / errors[k]) / std::log(steps[k - 1] / steps[k]);
+    }
+  }
+  return kNaN;
+}
+
+struct Candidate {
+  std::string name;
+  integrators::StepperOptions options;
+  std::string label;
+};
+
+std::vector<Candidate> candidates(const AuditOptions& o) {
+  std::vector<Candidate> out;
+  for (const auto& s : integrators::steppers()) {
+    if (!selected(o.integrators, s.name)) continue;
+    out.push_back({std::string(s.name), {}, ""});
+  }
+  for (const auto& t : integrators::arkode_erk_tables()) {
+    // Every ERK table of the installed SUNDIALS, through the fixed-step ARKODE stepper.
+    const std::string label = "arkode-erk:" + t.name;
+    if (!o.integrators.empty() && !selected(o.integrators, label) &&
+        !selected(o.integrators, "arkode-erk-tables")) {
+      continue;
+    }
+    out.push_back({"arkode-erk", {{"table", t.name}}, "table=" + t.name});
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
+  std::vector<ConvergenceRow> rows;
+  const std::vector<Candidate> steppers = candidates(options);
+  for (const AnalyticCase& c : analytic_cases()) {
+    if (!selected(options.cases, c.name)) continue;
+    // ERK tables are audited on the smooth cases only, and in --quick mode on one of them.
+    const cases::CaseConfig config = analytic_config(c);
+    const std::vector<double> expected = expected_values(c);
+    for (const Candidate& s : steppers) {
+      const bool table_row = !s.options.empty();
+      if (table_row && (!c.smooth || (options.quick && c.name != "verify-bond-oscillation")))
+        continue;
+      const auto stepper = integrators::make_stepper(s.name, s.options);
+      const integrators::StepperTraits traits = stepper->traits();
+      ConvergenceRow row;
+      row.case_name = c.name;
+      row.integrator = table_row ? "arkode-erk:" + s.options.at("table") : s.name;
+      row.options = s.label;
+      row.smooth = c.smooth;
+      row.adaptive = traits.adaptive;
+      row.error_unit = c.error_unit;
+      row.declared_order = traits.order_for(c.position_forces_only);
+      const double floor = c.error_floor;
+      std::vector<double> steps;  // the abscissa of the order fit: dt, or tolerance
+      for (int level = 0; level < 4; ++level) {
+        RunSettings rs;
+        rs.integrator = s.name;
+        rs.options = s.options;
+        rs.record_trace = false;
+        rs.record_energy = false;
+        rs.expected = expected;
+        if (traits.adaptive) {
+          const double tol = std::pow(10.0, -6.0 - 2.0 * level);
+          std::ostringstream t;
+          t << std::setprecision(17) << tol;
+          rs.options["rtol"] = t.str();
+          rs.dt_s = config.time.dt_s;
+          row.tolerances.push_back(tol);
+          steps.push_back(tol);
+        } else {
+          rs.dt_s = config.time.dt_s / std::pow(2.0, level);
+          steps.push_back(rs.dt_s);
+        }
+        row.dts.push_back(rs.dt_s);
+        const CaseRun r = run_analytic(c, rs);
+        row.errors.push_back(r.failed ? std::numeric_limits<double>::infinity() : r.error);
+        if (r.failed) row.note = "run failed at level " + std::to_string(level) + ": " + r.failure;
+      }
+      row.observed_order = observed_order(row.errors, steps, floor);
+      if (!c.smooth) {
+        row.pass = row.note.rfind("run failed", 0) != 0;
+        if (row.note.empty()) row.note = "non-smooth contact onset: order not tested";
+      } else if (traits.adaptive) {
+        // Error per unit tolerance: the global error of an error-per-step controller scales
+        // like tol^(p/(p+1)); demand at least half a decade per two decades of tolerance.
+        row.pass = std::isnan(row.observed_order) || row.observed_order >= 0.25;
+        if (row.note.empty()) row.note = "tolerance sweep: order is d log(error) / d log(rtol)";
+      } else if (std::isnan(row.observed_order)) {
+        row.pass = row.errors.back() <= 5.0 * floor;
+        if (row.note.empty()) row.note = "every error at the round-off floor";
+      } else {
+        row.pass = row.observed_order >= row.declared_order - 0.2;
+      }
+      if (!row.note.empty() && row.note.rfind("run failed", 0) == 0) row.pass = false;
+      rows.push_back(std::move(row));
+    }
+  }
+  return rows;
+}
+
+std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
+  std::vector<EnergyRow> rows;
+  for (const AnalyticCase& c : analytic_cases()) {
+    if (!selected(options.cases, c.name)) continue;
+    const cases::CaseConfig config = analytic_config(c);
+    const double period = c.period_s(config);
+    // At least 50 periods of the slowest oscillation; cases without one run their own length.
+    const double t_end =
+        period > 0.0 ? std::max(config.time.t_end_s, 50.0 * period) : config.time.t_end_s;
+    for (const auto& s : integrators::steppers()) {
+      if (!selected(options.integrators, s.name)) continue;
+      const auto stepper = s.make({});
+      const integrators::StepperTraits traits = stepper->traits();
+      if (traits.adaptive) continue;  // driven by tolerance, not dt: in the convergence audit
+      EnergyRow row;
+      row.case_name = c.name;
+      row.integrator = s.name;
+      row.conservative = c.conservative;
+      row.periods = period > 0.0 ? t_end / period : 0.0;
+      row.dt_s = config.time.dt_s;
+      row.t_end_s = t_end;
+      double value[2];
+      bool failed = false;
+      for (int level = 0; level < 2; ++level) {
+        RunSettings rs;
+        rs.integrator = std::string(s.name);
+        rs.dt_s = config.time.dt_s / (level + 1);
+        rs.t_end_s = t_end;
+        rs.record_trace = false;
+        rs.expected = {0.0};
+        const CaseRun r = run_analytic(c, rs);
+        failed = failed || r.failed;
+        value[level] = c.conservative ? r.max_rel_energy_drift
+                                      : r.max_abs_residual_J / std::max(r.budget_scale_J, 1e-300);
+        if (r.failed) row.note = r.failure;
+      }
+      row.value = value[0];
+      // The energy error of a stepper of order p must fall by 2^p when dt halves (bounded or
+      // not); 2^(p − 0.2) leaves the same margin as the convergence audit. Errors already at
+      // 1e-12 (rounding of a sum of ~1e3 terms) cannot fall further.
+      const int p = traits.order_for(c.position_forces_only);
+      row.limit = value[0] * std::pow(2.0, -(p - 0.2));
+      row.pass = !failed && (value[1] <= row.limit || value[1] <= 1e-12);
+      std::ostringstream note;
+      note << "dt/2 gives " << std::setprecision(3) << value[1] << " (order "
+           << std::log2(value[0] / value[1]) << ", declared " << p << ")";
+      if (row.note.empty()) row.note = note.str();
+      rows.push_back(std::move(row));
+    }
+  }
+  return rows;
+}
+
+namespace {
+
+std::string fmt(double v, int prec = 3) {
+  if (std::isnan(v)) return "n/a";
+  if (std::isinf(v)) return "inf";
+  std::ostringstream o;
+  o << std::setprecision(prec) << v;
+  return o.str();
+}
+
+void write_text(const std::filesystem::path& file, const std::string& text) {
+  std::ofstream out(file);
+  if (!out) throw InputError("cannot write " + file.string());
+  out << text;
+}
+
+}  // namespace
+
+bool write_convergence(const std::vector<ConvergenceRow>& rows, const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  nlohmann::json j = nlohmann::json::array();
+  bool all = true;
+  std::ostringstream md;
+  md << "# Convergence audit\n\nEach case at dt, dt/2, dt/4, dt/8 (adaptive steppers: rtol 1e-6 "
+        "... 1e-12), error against the case's exact reference. A smooth case fails when the "
+        "observed order is below the declared order − 0.2.\n\n";
+  md << "| case | integrator | declared | observed | pass | dt (or rtol) | error | ratio | note |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
+  for (const ConvergenceRow& r : rows) {
+    all = all && r.pass;
+    nlohmann::json e = {
+        {"case", r.case_name},
+        {"integrator", r.integrator},
+        {"declared_order", r.declared_order},
+        {"observed_order",
+         std::isnan(r.observed_order) ? nlohmann::json(nullptr) : nlohmann::json(r.observed_order)},
+        {"errors", r.errors},
+        {"dts", r.dts},
+        {"tolerances", r.tolerances},
+        {"error_unit", r.error_unit},
+        {"smooth", r.smooth},
+        {"adaptive", r.adaptive},
+        {"pass", r.pass},
+        {"note", r.note}};
+    for (auto& x : e["errors"]) {
+      if (x.is_number() && !std::isfinite(x.get<double>())) x = nullptr;
+    }
+    j.push_back(e);
+    for (std::size_t k = 0; k < r.errors.size(); ++k) {
+      const double abscissa = r.adaptive ? r.tolerances[k] : r.dts[k];
+      const std::string ratio = k == 0 ? "" : fmt(r.errors[k - 1] / r.errors[k]);
+      if (k == 0) {
+        md << "| " << r.case_name << " | " << r.integrator << " | " << r.declared_order << " | "
+           << fmt(r.observed_order) << " | " << (r.pass ? "pass" : "**FAIL**") << " | ";
+      } else {
+        md << "| | | | | | ";
+      }
+      md << fmt(abscissa) << " | " << fmt(r.errors[k]) << " " << r.error_unit << " | " << ratio
+         << " | " << (k == 0 ? r.note : "") << " |\n";
+    }
+  }
+  write_text(dir / "convergence.json", j.dump(2) + "\n");
+  write_text(dir / "convergence.md", md.str());
+  return all;
+}
+
+bool write_energy(const std::vector<EnergyRow>& rows, const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  nlohmann::json j = nlohmann::json::array();
+  bool all = true;
+  std::ostringstream md;
+  md << "# Energy audit\n\nConservative cases: largest relative drift of the total energy over "
+        "the run (at least 50 periods where the case oscillates). Dissipative cases: largest "
+        "budget residual (E − E0) − inputs + losses relative to the largest budget term. A row "
+        "fails when halving dt does not reduce the value by 2^(p − 0.2).\n\n";
+  md << "| case | integrator | kind | periods | dt (s) | value | limit at dt/2 | pass | note |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
+  for (const EnergyRow& r : rows) {
+    all = all && r.pass;
+    j.push_back(
+        {{"case", r.case_name},
+         {"integrator", r.integrator},
+         {"conservative", r.conservative},
+         {"periods", r.periods},
+         {"dt_s", r.dt_s},
+         {"t_end_s", r.t_end_s},
+         {"value", std::isfinite(r.value) ? nlohmann::json(r.value) : nlohmann::json(nullptr)},
+         {"limit", std::isfinite(r.limit) ? nlohmann::json(r.limit) : nlohmann::json(nullptr)},
+         {"pass", r.pass},
+         {"note", r.note}});
+    md << "| " << r.case_name << " | " << r.integrator << " | "
+       << (r.conservative ? "drift" : "budget") << " | " << fmt(r.periods) << " | " << fmt(r.dt_s)
+       << " | " << fmt(r.value) << " | " << fmt(r.limit) << " | " << (r.pass ? "pass" : "**FAIL**")
+       << " | " << r.note << " |\n";
+  }
+  write_text(dir / "energy.json", j.dump(2) + "\n");
+  write_text(dir / "energy.md", md.str());
+  return all;
+}
+
+}  // namespace qusi::verification
