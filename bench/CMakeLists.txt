@@ -7,3 +7,5 @@ function(qusi_bench name)
 endfunction()
 
 qusi_bench(bench_contact bench_contact.cpp)
+qusi_bench(bench_sheet bench_sheet.cpp)
+target_link_libraries(bench_sheet PRIVATE qusi_cases qusi_integrators qusi_core)
