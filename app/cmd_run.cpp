@@ -3,12 +3,16 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 
 #include "app/commands.hpp"
 #include "app/exit_codes.hpp"
 #include "app/runner.hpp"
+#include "cases/case_library.hpp"
+#include "core/model/errors.hpp"
 
 namespace qusi::app {
 
@@ -24,7 +28,8 @@ void register_run(CLI::App& app, Commands& commands) {
     bool overwrite = false, force_dt = false, quiet = false;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("CASE", args->case_file, "Case file (TOML)")->required();
+  cmd->add_option("CASE", args->case_file, "Case file (TOML), or the name of a shipped case")
+      ->required();
   cmd->add_option("--integrator", args->integrator, "Stepper name (qusi list integrators)");
   cmd->add_option("--dt", args->dt, "Time step, s (overrides time.dt_s)")
       ->check(CLI::PositiveNumber);
@@ -39,7 +44,16 @@ void register_run(CLI::App& app, Commands& commands) {
   cmd->add_flag("--quiet", args->quiet, "No progress bar or summary");
   cmd->callback([args, &commands] {
     commands.action = [args] {
-      const cases::CaseConfig config = cases::read_case_file(args->case_file);
+      // A path to a case file, or the name of a case shipped with the program (qusi list cases).
+      const bool is_file = std::filesystem::exists(args->case_file);
+      std::optional<cases::CaseConfig> shipped;
+      if (!is_file) shipped = cases::find_case(args->case_file);
+      if (!is_file && !shipped) {
+        throw InputError(args->case_file +
+                         ": no such case file, and no shipped case of that name "
+                         "(qusi list cases)");
+      }
+      const cases::CaseConfig config = is_file ? cases::read_case_file(args->case_file) : *shipped;
       RunOptions opt;
       if (!args->integrator.empty()) opt.integrator = args->integrator;
       if (args->dt > 0) opt.dt_s = args->dt;

@@ -14,10 +14,8 @@
 #include "core/geom/sphere.hpp"
 #include "core/model/element_file.hpp"
 #include "core/model/errors.hpp"
+#include "tests/support/cli.hpp"
 
-#ifndef QUSI_BINARY
-#error "QUSI_BINARY must be defined by tests/CMakeLists.txt"
-#endif
 #ifndef QUSI_SOURCE_DIR
 #error "QUSI_SOURCE_DIR must be defined by tests/CMakeLists.txt"
 #endif
@@ -323,36 +321,14 @@ TEST(ElementFile, WriterRefusesWhatTheReaderWouldRefuse) {
 
 // ---- the CLI end to end ------------------------------------------------------------------------
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::CliRun;
+using testing::run_qusi;
 
 fs::path temp_dir() {
   const fs::path d =
       fs::temp_directory_path() / ("qusi_test_element_file_" + std::to_string(::getpid()));
   fs::create_directories(d);
   return d;
-}
-
-CliRun run_qusi(const std::string& args) {
-  const fs::path d = temp_dir();
-  const fs::path out = d / "stdout.txt", err = d / "stderr.txt";
-  const std::string cmd = std::string("'") + QUSI_BINARY + "' " + args + " >'" + out.string() +
-                          "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
 }
 
 TEST(CheckElementsCli, GoodFileExitsZeroAndReports) {

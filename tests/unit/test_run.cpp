@@ -12,6 +12,7 @@
 #include "core/model/errors.hpp"
 #include "core/model/h5.hpp"
 #include "core/model/run_output.hpp"
+#include "tests/support/cli.hpp"
 
 namespace qusi::app {
 namespace {
@@ -135,6 +136,46 @@ TEST_F(RunTest, UnstableRunStopsWithTheLastGoodFrameSaved) {
   for (double v : y) ASSERT_TRUE(std::isfinite(v));
   const auto t = read_all(dir_ / "unstable.h5", "frames/t_s");
   EXPECT_GT(t.back(), 0.0);
+}
+
+}  // namespace
+}  // namespace qusi::app
+
+namespace qusi::app {
+namespace {
+
+// The program end to end: exit codes of docs/cli.md, messages naming the file and key.
+TEST(RunCli, BadCaseKeyExitsTwoNamingFileKeyAndSuggestion) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("qusi-run-cli-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "typo.toml";
+  std::ofstream(file) << "[case]\nname = \"typo\"\n[time]\ndt_s = 0.1\nt_end_s = 1.0\n"
+                         "integratr = \"text-euler\"\n[elements]\nsource = \"lattice\"\n";
+  const auto r =
+      testing::run_qusi("run '" + file.string() + "' --out '" + (dir / "o.h5").string() + "'");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("typo.toml"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("integratr"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("integrator"), std::string::npos) << r.err;  // the suggestion
+  EXPECT_FALSE(std::filesystem::exists(dir / "o.h5"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RunCli, ShippedCaseRunsByNameAndUnknownIntegratorIsRefused) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("qusi-run-cli2-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto ok = testing::run_qusi("run verify-bond-oscillation --quiet --t-end 2 --out '" +
+                                    (dir / "a.h5").string() + "'");
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "a.h5"));
+  const auto bad = testing::run_qusi("run verify-bond-oscillation --integrator rk5 --out '" +
+                                     (dir / "b.h5").string() + "'");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("lie-rk4"), std::string::npos) << bad.err;  // lists the allowed names
+  EXPECT_FALSE(std::filesystem::exists(dir / "b.h5"));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
