@@ -41,6 +41,9 @@ struct AnalyticCase {
   /// Round-off floor of the error measure (its unit): below it, errors say nothing about the
   /// integrator. Set per case from what limits it (see the table in analytic_cases.cpp).
   double error_floor;
+  /// Floor of the relative energy drift or budget residual: rounding of the energy sums, and for
+  /// cases with contacts the O((d/R)²) tangent-plane mapping of Sect. 4.3.
+  double energy_floor;
   /// Period of the case's slowest oscillation (s), for energy audits over many periods; 0 for
   /// cases without one (the audit then uses the case's own length).
   double (*period_s)(const cases::CaseConfig& config);

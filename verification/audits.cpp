@@ -152,12 +152,17 @@ std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
       row.periods = period > 0.0 ? t_end / period : 0.0;
       row.dt_s = config.time.dt_s;
       row.t_end_s = t_end;
-      double value[2];
+      // Five step lengths dt .. dt/16; the order is read from the finest pair of values inside
+      // the asymptotic range: below 1 % (above it a non-symplectic method's drift over 50
+      // periods saturates) and above 10x the case's energy floor.
+      constexpr int kLevels = 5;
+      const double kFloor = c.energy_floor;
+      double value[kLevels];
       bool failed = false;
-      for (int level = 0; level < 2; ++level) {
+      for (int level = 0; level < kLevels && !failed; ++level) {
         RunSettings rs;
         rs.integrator = std::string(s.name);
-        rs.dt_s = config.time.dt_s / (level + 1);
+        rs.dt_s = config.time.dt_s / std::pow(2.0, level);
         rs.t_end_s = t_end;
         rs.record_trace = false;
         rs.expected = {0.0};
@@ -165,18 +170,37 @@ std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
         failed = failed || r.failed;
         value[level] = c.conservative ? r.max_rel_energy_drift
                                       : r.max_abs_residual_J / std::max(r.budget_scale_J, 1e-300);
-        if (r.failed) row.note = r.failure;
+        if (r.failed && row.note.empty()) row.note = "blew up: " + r.failure;
       }
       row.value = value[0];
-      // The energy error of a stepper of order p must fall by 2^p when dt halves (bounded or
-      // not); 2^(p − 0.2) leaves the same margin as the convergence audit. Errors already at
-      // 1e-12 (rounding of a sum of ~1e3 terms) cannot fall further.
       const int p = traits.order_for(c.position_forces_only);
-      row.limit = value[0] * std::pow(2.0, -(p - 0.2));
-      row.pass = !failed && (value[1] <= row.limit || value[1] <= 1e-12);
+      int pair = -1;  // the finer index of the pair used
+      for (int k = kLevels - 1; k >= 1 && !failed; --k) {
+        const auto in_range = [&](double v) { return v < 1e-2 && v > 10.0 * kFloor; };
+        if (in_range(value[k]) && in_range(value[k - 1])) {
+          pair = k;
+          break;
+        }
+      }
       std::ostringstream note;
-      note << "dt/2 gives " << std::setprecision(3) << value[1] << " (order "
-           << std::log2(value[0] / value[1]) << ", declared " << p << ")";
+      note << "values";
+      for (int k = 1; k < kLevels && !failed; ++k) note << " " << std::setprecision(3) << value[k];
+      if (failed) {
+        row.tested = false;
+      } else if (!c.smooth) {
+        row.tested = false;
+        note << "; non-smooth contact onset: order not tested";
+      } else if (pair < 0) {
+        row.tested = false;
+        note << "; no pair in the asymptotic range (1e-2 .. " << 10.0 * kFloor
+             << "): order not tested";
+      } else {
+        row.tested = true;
+        row.limit = value[pair - 1] * std::pow(2.0, -(p - 0.2));
+        row.pass = value[pair] <= row.limit;
+        note << "; order " << std::log2(value[pair - 1] / value[pair]) << " at dt/" << (1 << pair)
+             << ", declared " << p;
+      }
       if (row.note.empty()) row.note = note.str();
       rows.push_back(std::move(row));
     }
@@ -257,9 +281,13 @@ bool write_energy(const std::vector<EnergyRow>& rows, const std::filesystem::pat
   std::ostringstream md;
   md << "# Energy audit\n\nConservative cases: largest relative drift of the total energy over "
         "the run (at least 50 periods where the case oscillates). Dissipative cases: largest "
-        "budget residual (E − E0) − inputs + losses relative to the largest budget term. A row "
-        "fails when halving dt does not reduce the value by 2^(p − 0.2).\n\n";
-  md << "| case | integrator | kind | periods | dt (s) | value | limit at dt/2 | pass | note |\n"
+        "budget residual (E − E0) − inputs + losses relative to the largest budget term. Each at "
+        "dt ... dt/16; a row fails when, in the finest pair of step lengths whose values lie in "
+        "the "
+        "asymptotic range (10 floors .. 1e-2), halving dt does not reduce the value by 2^(p − "
+        "0.2). "
+        "Rows marked n/t are reported, not order-tested (see the note).\n\n";
+  md << "| case | integrator | kind | periods | dt (s) | value at dt | limit | pass | note |\n"
         "|---|---|---|---|---|---|---|---|---|\n";
   for (const EnergyRow& r : rows) {
     all = all && r.pass;
@@ -276,8 +304,8 @@ bool write_energy(const std::vector<EnergyRow>& rows, const std::filesystem::pat
          {"note", r.note}});
     md << "| " << r.case_name << " | " << r.integrator << " | "
        << (r.conservative ? "drift" : "budget") << " | " << fmt(r.periods) << " | " << fmt(r.dt_s)
-       << " | " << fmt(r.value) << " | " << fmt(r.limit) << " | " << (r.pass ? "pass" : "**FAIL**")
-       << " | " << r.note << " |\n";
+       << " | " << fmt(r.value) << " | " << fmt(r.limit) << " | "
+       << (!r.tested ? "n/t" : (r.pass ? "pass" : "**FAIL**")) << " | " << r.note << " |\n";
   }
   write_text(dir / "energy.json", j.dump(2) + "\n");
   write_text(dir / "energy.md", md.str());

@@ -7,7 +7,8 @@
 // of errors above the round-off floor. A row fails when a smooth case shows an order below the
 // declared one minus 0.2 (DESIGN.md: measure, do not assume).
 // Energy: conservative cases over at least 50 periods of their slowest oscillation, relative
-// drift of the total energy; dissipative cases, closure of the energy budget.
+// drift of the total energy; dissipative cases, closure of the energy budget; both at dt, dt/2,
+// dt/4, order-tested where the values are in the asymptotic range.
 #pragma once
 
 #include <filesystem>
@@ -43,6 +44,7 @@ struct EnergyRow {
   double dt_s = 0.0, t_end_s = 0.0;
   double value = 0.0;  ///< max relative drift (conservative) or relative budget residual
   double limit = 0.0;
+  bool tested = false;  ///< in the asymptotic range of a smooth case: the order was tested
   bool pass = true;
   std::string note;
 };

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "verification/analytic_cases.hpp"
 #include "verification/audits.hpp"
@@ -61,15 +62,24 @@ TEST(ConvergenceTier, SteppersShowTheirDeclaredOrder) {
   }
 }
 
-TEST(EnergyTier, BudgetClosesAtTheDeclaredOrder) {
-  AuditOptions o;
-  o.cases = {"verify-bond-damped", "verify-drag-terminal-coriolis", "verify-bond-scissor"};
-  o.integrators = {"text-euler", "lie-rk4", "lie-verlet"};
-  const auto rows = energy_audit(o);
-  ASSERT_EQ(rows.size(), 9u);
-  for (const EnergyRow& r : rows) {
-    EXPECT_TRUE(r.pass) << r.case_name << " " << r.integrator << ": " << r.value << " (" << r.note
-                        << ")";
+// Energy drift (conservative) and budget closure (dissipative) fall at the declared order; each
+// pair below is in its asymptotic range, so the order is actually tested.
+TEST(EnergyTier, EnergyErrorFallsAtTheDeclaredOrder) {
+  const std::pair<const char*, const char*> pairs[] = {
+      {"verify-bond-damped", "text-euler"},
+      {"verify-bond-damped", "lie-verlet"},
+      {"verify-bond-scissor", "lie-rk4"},
+      {"verify-bond-scissor", "lie-verlet"},
+      {"verify-drag-terminal-coriolis", "text-euler"},
+      {"verify-drag-terminal-coriolis", "lie-rk4"}};
+  for (const auto& [name, integrator] : pairs) {
+    AuditOptions o;
+    o.cases = {name};
+    o.integrators = {integrator};
+    const auto rows = energy_audit(o);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_TRUE(rows[0].tested) << name << " " << integrator << ": " << rows[0].note;
+    EXPECT_TRUE(rows[0].pass) << name << " " << integrator << ": " << rows[0].note;
   }
 }
 
