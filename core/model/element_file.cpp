@@ -16,6 +16,7 @@
 #include "core/geom/quaternion.hpp"
 #include "core/geom/sphere.hpp"
 #include "core/model/errors.hpp"
+#include "core/model/toml_util.hpp"
 
 namespace qusi::model {
 namespace {
@@ -36,45 +37,15 @@ constexpr std::string_view kAllowedVertices =
     "distinct, counter-clockwise seen from above, strictly convex, within 60 degrees of the "
     "element's centre";
 
-// Levenshtein distance: the suggestion for a misspelt key.
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      const std::size_t subst = diag + (a[i - 1] == b[j - 1] ? 0 : 1);
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, subst});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
+// Suggestions and lists for messages come from the shared TOML helpers.
 template <std::size_t N>
 std::string_view nearest_key(std::string_view key, const std::array<std::string_view, N>& keys) {
-  std::string_view best = keys[0];
-  std::size_t best_d = std::numeric_limits<std::size_t>::max();
-  for (std::string_view k : keys) {
-    const std::size_t d = edit_distance(key, k);
-    if (d < best_d) {
-      best_d = d;
-      best = k;
-    }
-  }
-  return best;
+  return toml_util::nearest(key, keys);
 }
 
 template <std::size_t N>
 std::string join(const std::array<std::string_view, N>& keys) {
-  std::string out;
-  for (std::size_t i = 0; i < N; ++i) {
-    if (i > 0) out += ", ";
-    out += keys[i];
-  }
-  return out;
+  return toml_util::join(keys);
 }
 
 template <std::size_t N>
