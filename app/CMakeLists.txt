@@ -4,7 +4,7 @@ qusi_library(qusi_runner
   SOURCES runner.cpp
   DEPS qusi_cases qusi_integrators qusi_core)
 
-add_executable(qusi main.cpp commands.cpp cmd_check_elements.cpp cmd_run.cpp cmd_list.cpp cmd_audit.cpp)
+add_executable(qusi main.cpp commands.cpp cmd_check_elements.cpp cmd_run.cpp cmd_list.cpp cmd_audit.cpp cmd_mesh.cpp)
 target_include_directories(qusi PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(qusi PRIVATE qusi_runner qusi_verification CLI11::CLI11)
+target_link_libraries(qusi PRIVATE qusi_runner qusi_verification qusi_meshgen CLI11::CLI11)
 qusi_target_warnings(qusi)

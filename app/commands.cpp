@@ -7,6 +7,7 @@ void register_commands(CLI::App& app, Commands& commands) {
   register_run(app, commands);
   register_list(app, commands);
   register_audit(app, commands);
+  register_mesh(app, commands);
 }
 
 }  // namespace qusi::app

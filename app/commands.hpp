@@ -16,6 +16,7 @@ void register_check_elements(CLI::App& app, Commands& commands);
 void register_run(CLI::App& app, Commands& commands);
 void register_list(CLI::App& app, Commands& commands);
 void register_audit(CLI::App& app, Commands& commands);
+void register_mesh(CLI::App& app, Commands& commands);
 
 /// Adds every subcommand (one line each in commands.cpp).
 void register_commands(CLI::App& app, Commands& commands);

@@ -11,6 +11,8 @@ packages=(
   libeigen3-dev libsundials-dev libboost-dev libbox2d-dev libhdf5-dev
   libgtest-dev librapidcheck-dev libbenchmark-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
+  # element generation (meshgen/): projections, Delaunay, GSHHG coastlines
+  libproj-dev libcgal-dev gmt-gshhg-low gmt-gshhg-high
   # reports (run with /usr/bin/python3)
   python3 python3-h5py python3-matplotlib python3-numpy
 )

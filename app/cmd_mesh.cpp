@@ -1,0 +1,122 @@
+// qusi mesh SPEC.toml --out ELEMENTS.toml [--report DIR] [--seed N]: generate an element file
+// from a mesh spec (Sect. 5; docs/meshgen.md), print its quality report and, with --report,
+// write mesh-report.json, mesh-plot.json and a picture, mesh.png (scripts/plot_mesh.py, run with
+// Debian's /usr/bin/python3).
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "app/commands.hpp"
+#include "app/exit_codes.hpp"
+#include "core/model/element_file.hpp"
+#include "core/model/errors.hpp"
+#include "meshgen/mesh.hpp"
+#include "meshgen/quality.hpp"
+#include "meshgen/spec.hpp"
+
+namespace qusi::app {
+namespace {
+
+struct MeshOptions {
+  std::string spec;
+  std::string out;
+  std::string report;
+  std::string plot_script = meshgen::plot_script_path();
+  long long seed = -1;
+};
+
+std::string num(double v, const char* fmt = "%.4g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+void write_text(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+  if (!f) throw InputError(p.string() + ": cannot write; allowed: a writable path");
+}
+
+int run_mesh(const MeshOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  meshgen::MeshSpec spec = meshgen::read_mesh_spec(opt.spec);
+  if (opt.seed >= 0) spec.seed = static_cast<std::uint64_t>(opt.seed);
+  const meshgen::MeshResult m = meshgen::generate_mesh(spec);
+  const auto t1 = std::chrono::steady_clock::now();
+  model::write_element_file(opt.out, m.file);
+  const auto t2 = std::chrono::steady_clock::now();
+  const meshgen::QualityReport q = meshgen::assess(m, spec.radius_m);
+  const auto t3 = std::chrono::steady_clock::now();
+  const auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+
+  std::cout << "spec                " << opt.spec << " (seed " << spec.seed << ")\n"
+            << "projection          " << m.projection << "\n";
+  if (!m.domain_note.empty()) std::cout << "domain              " << m.domain_note << "\n";
+  std::cout << "spacing             " << num(m.min_spacing_m * 1e-3) << " to "
+            << num(m.max_spacing_m * 1e-3) << " km\n"
+            << "elements            " << q.ice + q.coast << " (ice " << q.ice << ", coast "
+            << q.coast << ")\n"
+            << "ice area            min " << num(q.ice_area_km2.min) << ", median "
+            << num(q.ice_area_km2.median) << ", max " << num(q.ice_area_km2.max) << " km2\n"
+            << "aspect ratio        median " << num(q.ice_aspect.median) << ", p95 "
+            << num(q.ice_aspect.p95) << ", max " << num(q.ice_aspect.max)
+            << " (diameter / width; regular hexagon 1.155)\n"
+            << "smallest angle      " << num(q.smallest_angle_deg) << " deg (ice), "
+            << num(q.smallest_coast_angle_deg) << " deg (coast)\n"
+            << "coverage            region " << num(q.region_area_m2 * 1e-6, "%.8g") << " km2, ice "
+            << num(q.ice_area_m2 * 1e-6, "%.8g") << " km2, relative error "
+            << num(q.coverage_error, "%.3g") << "\n"
+            << "overlaps            " << q.overlaps << "\n"
+            << "bonds               " << q.bonds << " found (" << q.shared_sides
+            << " shared sides expected, " << q.ice_coast_bonds << " ice-coast), "
+            << q.bond_violations << " violations\n"
+            << "clean-up            " << m.tess.merges << " merges, " << m.tess.split_pieces
+            << " convex parts, " << m.tess.unmerged << " small/thin left, " << m.tess.dropped_rings
+            << " rings smaller than an element dropped, " << m.coast_stats.dropped
+            << " coast sides without an element\n"
+            << "time                " << num(sec(t0, t1), "%.2f") << " s generate, "
+            << num(sec(t1, t2), "%.2f") << " s write, " << num(sec(t2, t3), "%.2f") << " s check\n"
+            << "wrote               " << opt.out << "\n";
+  if (!opt.report.empty()) {
+    const std::filesystem::path dir(opt.report);
+    std::filesystem::create_directories(dir);
+    write_text(dir / "mesh-report.json", meshgen::report_json(m, q, opt.spec));
+    write_text(dir / "mesh-plot.json", meshgen::plot_json(m));
+    const std::string cmd = "/usr/bin/python3 '" + opt.plot_script + "' '" +
+                            (dir / "mesh-plot.json").string() + "' '" +
+                            (dir / "mesh.png").string() + "'";
+    if (std::system(cmd.c_str()) != 0) {
+      std::cerr << "qusi: warning: the plot script failed (" << cmd << ")\n";
+    } else {
+      std::cout << "report              " << (dir / "mesh-report.json").string() << ", "
+                << (dir / "mesh.png").string() << "\n";
+    }
+  }
+  return (q.overlaps == 0 && q.coverage_error < 1e-9) ? kOk : kChecksFailed;
+}
+
+}  // namespace
+
+void register_mesh(CLI::App& app, Commands& commands) {
+  auto opt = std::make_shared<MeshOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "mesh",
+      "Generate an element file from a mesh spec (Sect. 5; docs/meshgen.md) and report its "
+      "quality; exit code 4 if elements overlap or do not cover the region");
+  sub->add_option("SPEC", opt->spec, "Mesh spec (TOML)")->required();
+  sub->add_option("--out", opt->out, "Element file to write (TOML)")->required();
+  sub->add_option("--report", opt->report,
+                  "Directory for mesh-report.json, mesh-plot.json and mesh.png");
+  sub->add_option("--seed", opt->seed, "Random seed (overrides [elements] seed), >= 0")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--plot-script", opt->plot_script, "Plot script")->capture_default_str();
+  sub->footer(kExitCodeHelp);
+  sub->callback([&commands, opt] { commands.action = [opt] { return run_mesh(*opt); }; });
+}
+
+}  // namespace qusi::app

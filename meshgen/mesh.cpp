@@ -1,0 +1,245 @@
+#include "meshgen/mesh.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/geom/sphere.hpp"
+#include "core/model/errors.hpp"
+#include "meshgen/gshhg.hpp"
+#include "meshgen/size_function.hpp"
+
+namespace qusi::meshgen {
+
+namespace {
+
+geom::Vec3 unit(const LonLatDeg& p) {
+  return geom::unit_from_lonlat({geom::deg_to_rad(p.lon_deg), geom::deg_to_rad(p.lat_deg)});
+}
+
+LonLatDeg lonlat(const geom::Vec3& u) {
+  const geom::LonLat ll = geom::lonlat_from_unit(u);
+  return {geom::rad_to_deg(ll.lon_rad), geom::rad_to_deg(ll.lat_rad)};
+}
+
+/// A polygon side as a great-circle arc (as element sides are), densified to `step_m`.
+void densify_arc(const LonLatDeg& a, const LonLatDeg& b, double step_m, double radius_m,
+                 std::vector<LonLatDeg>& out) {
+  const geom::Vec3 ua = unit(a), ub = unit(b);
+  const double ang = geom::central_angle(ua, ub);
+  const int n = std::clamp(static_cast<int>(std::ceil(ang * radius_m / step_m)), 1, 20000);
+  out.push_back(a);
+  for (int k = 1; k < n; ++k) {
+    const double t = static_cast<double>(k) / n;
+    const double s = std::sin(ang);
+    const geom::Vec3 u = (std::sin((1 - t) * ang) / s) * ua + (std::sin(t * ang) / s) * ub;
+    out.push_back(lonlat(u));
+  }
+}
+
+PlanarRing reversed(const PlanarRing& r) {
+  const std::size_t n = r.p.size();
+  PlanarRing q;
+  for (std::size_t j = 0; j < n; ++j) {
+    q.p.push_back(r.p[n - 1 - j]);
+    q.group.push_back(r.group[(2 * n - 2 - j) % n]);
+  }
+  return q;
+}
+
+void bad_domain(const MeshSpec& spec, const std::string& what, const std::string& allowed) {
+  throw InputError(spec.source + ": [domain]: " + what + "; allowed: " + allowed);
+}
+
+}  // namespace
+
+std::vector<Vec2> element_polygon(const MeshResult& m, std::size_t index) {
+  const std::vector<int>& ids =
+      index < m.planar.ice.size() ? m.planar.ice[index] : m.coast[index - m.planar.ice.size()].v;
+  std::vector<Vec2> out;
+  for (int i : ids) out.push_back(m.planar.v[i]);
+  return out;
+}
+
+MeshResult generate_mesh(const MeshSpec& spec) {
+  MeshResult res;
+  // ---- Fig. 5a: the domain polygon, in lon/lat ----
+  std::vector<std::vector<LonLatDeg>> rings;
+  std::vector<std::vector<int>> groups;
+  LonLatDeg centre = spec.centre;
+  double min_spacing = spec.spacing_m;
+  for (const Refinement& r : spec.refine) min_spacing = std::min(min_spacing, r.spacing_m);
+  if (spec.domain == DomainKind::polygon) {
+    int side = 0;
+    geom::Vec3 sum = geom::Vec3::Zero();
+    for (const auto& ring : spec.rings) {
+      std::vector<LonLatDeg> pts;
+      std::vector<int> g;
+      for (std::size_t k = 0; k < ring.size(); ++k) {
+        const std::size_t before = pts.size();
+        densify_arc(ring[k], ring[(k + 1) % ring.size()], 0.5 * min_spacing, spec.radius_m, pts);
+        g.insert(g.end(), pts.size() - before, 1 + side++);
+      }
+      rings.push_back(std::move(pts));
+      groups.push_back(std::move(g));
+    }
+    for (const LonLatDeg& p : spec.rings[0]) sum += unit(p);
+    if (!spec.has_centre) {
+      if (sum.norm() < 1e-12)
+        bad_domain(spec, "the outer ring has no centre", "a ring within a hemisphere");
+      centre = lonlat(sum);
+    }
+  } else {
+    const GshhgBox box{spec.lon_min_deg, spec.lon_max_deg, spec.lat_min_deg, spec.lat_max_deg};
+    const std::string file = gshhg_file(spec.gshhg_dir, spec.resolution);
+    GshhgWater water;
+    try {
+      water = read_gshhg_water(file, box, spec.min_island_area_km2);
+    } catch (const InputError& e) {
+      throw InputError(spec.source + ": [domain]: " + e.what());
+    }
+    res.domain_note = file + ": " + std::to_string(water.shoreline_points) +
+                      " shoreline points in the box, " + std::to_string(water.skipped_islands) +
+                      " islands skipped";
+    for (auto& r : water.rings) {
+      rings.push_back(std::move(r.points));
+      groups.push_back(std::move(r.group));
+    }
+    if (!spec.has_centre) {
+      centre = {0.5 * (spec.lon_min_deg + spec.lon_max_deg),
+                0.5 * (spec.lat_min_deg + spec.lat_max_deg)};
+      if (centre.lon_deg > 180.0) centre.lon_deg -= 360.0;
+    }
+  }
+
+  // ---- projection and the planar region ----
+  const Projection proj(spec.projection, centre.lon_deg, centre.lat_deg, spec.radius_m);
+  res.projection = proj.definition();
+  PlanarRegion region;
+  for (std::size_t r = 0; r < rings.size(); ++r) {
+    PlanarRing pr;
+    for (const LonLatDeg& p : rings[r]) pr.p.push_back(proj.forward_deg(p.lon_deg, p.lat_deg));
+    pr.group = groups[r];
+    // Drop consecutive duplicates (a densified side can end where the next begins).
+    PlanarRing clean;
+    for (std::size_t k = 0; k < pr.p.size(); ++k) {
+      if (k > 0 && pr.p[k] == clean.p.back()) continue;
+      clean.p.push_back(pr.p[k]);
+      clean.group.push_back(pr.group[k]);
+    }
+    while (clean.p.size() > 1 && clean.p.front() == clean.p.back()) {
+      clean.p.pop_back();
+      clean.group.pop_back();
+    }
+    region.rings.push_back(std::move(clean));
+  }
+  const auto ring_name = [&](int r) {
+    if (spec.domain == DomainKind::gshhg) return "water ring " + std::to_string(r);
+    return r == 0 ? std::string("outer ring (outer_lonlat_deg)")
+                  : "island " + std::to_string(r - 1) + " (islands_lonlat_deg)";
+  };
+  if (spec.domain == DomainKind::polygon) {
+    // Ice on the left: the outer ring counter-clockwise, islands clockwise (seen from above).
+    for (std::size_t r = 0; r < region.rings.size(); ++r) {
+      const double a = signed_area(region.rings[r]);
+      if ((r == 0) != (a > 0.0)) region.rings[r] = reversed(region.rings[r]);
+    }
+  }
+  if (const std::string f = region_fault(region, ring_name); !f.empty()) {
+    bad_domain(spec, f, "closed, simple rings with nonzero area that do not cross each other");
+  }
+  if (spec.domain == DomainKind::polygon) {
+    for (std::size_t r = 1; r < region.rings.size(); ++r) {
+      if (!ring_contains(region.rings[0], region.rings[r].p[0])) {
+        bad_domain(spec, ring_name(static_cast<int>(r)) + " lies outside the outer ring",
+                   "islands inside the outer ring");
+      }
+      for (std::size_t q = 1; q < region.rings.size(); ++q) {
+        if (q != r && ring_contains(region.rings[q], region.rings[r].p[0])) {
+          bad_domain(
+              spec,
+              ring_name(static_cast<int>(r)) + " lies inside " + ring_name(static_cast<int>(q)),
+              "islands that do not contain each other");
+        }
+      }
+    }
+  }
+  res.input_region = region;
+
+  // ---- the size function (Fig. 5b) ----
+  std::vector<SizeFeature> features;
+  for (const Refinement& r : spec.refine) {
+    SizeFeature f;
+    f.kind = static_cast<SizeFeature::Kind>(r.kind);
+    for (const LonLatDeg& p : r.where) f.p.push_back(proj.forward_deg(p.lon_deg, p.lat_deg));
+    f.spacing_m = r.spacing_m;
+    f.growth = r.growth;
+    features.push_back(std::move(f));
+  }
+  const SizeFunction h(spec.spacing_m, std::move(features));
+  res.min_spacing_m = h.min_spacing();
+  res.max_spacing_m = h.max_spacing();
+  if (spec.simplify_fraction > 0.0) {
+    region = simplify(region, [&](const Vec2& p) { return spec.simplify_fraction * h(p); });
+  }
+  if (region.rings.empty() || !(region_area(region) > 0.0)) {
+    bad_domain(spec, "the region is empty after simplification",
+               "a domain larger than the spacing");
+  }
+
+  // ---- elements (Fig. 5b-c) and the coast (Fig. 5d) ----
+  TessellationParams tp;
+  tp.perturbation = spec.perturbation;
+  tp.seed = spec.seed;
+  tp.smoothing_iterations = spec.smoothing_iterations;
+  tp.min_area_fraction = spec.min_area_fraction;
+  tp.max_aspect_ratio = spec.max_aspect_ratio;
+  res.planar = tessellate(region, h, tp, res.tess);
+  if (res.planar.ice.empty()) {
+    bad_domain(spec, "no element fits in the domain", "a domain larger than the spacing");
+  }
+  CoastParams cp;
+  cp.depth_factor = spec.coast_depth_factor;
+  cp.open_groups = spec.open_groups;
+  res.coast = coast_elements(res.planar, h, cp, res.coast_stats);
+
+  // ---- Fig. 5e: back onto the sphere, each vertex once ----
+  std::vector<LonLatDeg> ll(res.planar.v.size());
+  std::vector<char> done(res.planar.v.size(), 0);
+  const auto vertex = [&](int id) {
+    if (!done[id]) {
+      proj.inverse_deg(res.planar.v[id], ll[id].lon_deg, ll[id].lat_deg);
+      done[id] = 1;
+    }
+    return ll[id];
+  };
+  std::vector<int> free_slip = spec.free_slip_groups;
+  std::sort(free_slip.begin(), free_slip.end());
+  res.file.source = "qusi mesh " + spec.source;
+  res.file.defaults = spec.material;
+  for (const auto& e : res.planar.ice) {
+    model::ElementRecord r;
+    r.kind = model::ElementKind::ice;
+    r.group = spec.ice_group;
+    r.material = spec.material;
+    for (int id : e) r.vertices.push_back(vertex(id));
+    res.file.records.push_back(std::move(r));
+  }
+  for (const CoastElement& c : res.coast) {
+    model::ElementRecord r;
+    r.kind = model::ElementKind::coast;
+    r.group = c.group;
+    r.material = spec.material;
+    r.bond = spec.bonded && !std::binary_search(free_slip.begin(), free_slip.end(), c.group);
+    for (int id : c.v) r.vertices.push_back(vertex(id));
+    res.file.records.push_back(std::move(r));
+  }
+  try {
+    model::validate_element_file(res.file);
+  } catch (const InputError& e) {
+    throw std::runtime_error(std::string("qusi mesh: a generated element is invalid: ") + e.what());
+  }
+  return res;
+}
+
+}  // namespace qusi::meshgen

@@ -1,0 +1,38 @@
+// The element generator (Sect. 5, Fig. 5a-e): spec -> domain in lon/lat -> projection ->
+// planar region (simplified to the local spacing) -> elements (meshgen/tessellate.hpp) ->
+// coastal boundary elements (meshgen/coast.hpp) -> inverse projection of every vertex, once ->
+// element file (docs/element-format.md).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/model/element_file.hpp"
+#include "meshgen/coast.hpp"
+#include "meshgen/projection.hpp"
+#include "meshgen/region.hpp"
+#include "meshgen/spec.hpp"
+#include "meshgen/tessellate.hpp"
+
+namespace qusi::meshgen {
+
+struct MeshResult {
+  model::ElementFile file;  ///< ice elements first, then coast elements
+  PlanarMesh planar;        ///< planar vertices (including landward coast vertices) and ice
+  std::vector<CoastElement> coast;
+  PlanarRegion input_region;  ///< the projected domain before simplification
+  std::string projection;     ///< PROJ definition
+  TessellationStats tess;
+  CoastStats coast_stats;
+  double min_spacing_m = 0.0, max_spacing_m = 0.0;
+  std::string domain_note;  ///< e.g. the GSHHG file used
+};
+
+/// Build the elements of a spec. Throws InputError for a bad domain or spec (naming the spec
+/// file and the problem) and std::runtime_error for an internal failure.
+MeshResult generate_mesh(const MeshSpec& spec);
+
+/// Plane polygon of element `index` of a result (ice or coast), counter-clockwise.
+std::vector<Vec2> element_polygon(const MeshResult& m, std::size_t index);
+
+}  // namespace qusi::meshgen
