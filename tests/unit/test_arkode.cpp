@@ -32,6 +32,7 @@
 #include "integrators/arkode.hpp"
 #include "integrators/driver.hpp"
 #include "integrators/registry.hpp"
+#include "tests/support/errors.hpp"
 
 namespace qusi::integrators {
 namespace {
@@ -182,16 +183,7 @@ std::string number(double v) {
   return s.str();
 }
 
-template <class F>
-std::string input_error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return {};
-}
+using qusi::testing::input_error_of;
 
 // ---- the reference itself --------------------------------------------------------------------
 

@@ -24,6 +24,7 @@
 #include "core/geom/sphere.hpp"
 #include "core/model/errors.hpp"
 #include "core/model/world.hpp"
+#include "tests/support/errors.hpp"
 
 namespace qusi::cases {
 namespace {
@@ -39,16 +40,7 @@ CaseConfig parse(std::string_view text, const fs::path& base = {}) {
   return parse_case_file(text, "test.toml", base);
 }
 
-template <class F>
-std::string input_error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return {};
-}
+using qusi::testing::input_error_of;
 
 std::string parse_error(std::string_view text, const fs::path& base = {}) {
   return input_error_of([&] { parse(text, base); });

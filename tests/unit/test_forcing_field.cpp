@@ -17,6 +17,7 @@
 #include "core/model/errors.hpp"
 #include "core/model/forcing_field.hpp"
 #include "core/model/h5.hpp"
+#include "tests/support/errors.hpp"
 
 namespace qusi::model {
 namespace {
@@ -29,16 +30,7 @@ Vec3 at(double lon_deg, double lat_deg) {
   return geom::unit_from_lonlat({deg_to_rad(lon_deg), deg_to_rad(lat_deg)});
 }
 
-template <class F>
-std::string input_error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return {};
-}
+using qusi::testing::input_error_of;
 
 std::vector<double> linspace(double a, double b, std::size_t n) {
   std::vector<double> x(n);

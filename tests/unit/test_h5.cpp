@@ -17,6 +17,7 @@
 
 #include "core/model/errors.hpp"
 #include "core/model/h5.hpp"
+#include "tests/support/errors.hpp"
 
 namespace qusi::model::h5 {
 namespace {
@@ -40,16 +41,7 @@ class H5Test : public ::testing::Test {
 };
 
 // Runs f, which must throw InputError, and returns the message.
-template <class F>
-std::string input_error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return {};
-}
+using qusi::testing::input_error_of;
 
 bool same_bits(double a, double b) {
   return std::memcmp(&a, &b, sizeof(double)) == 0;
