@@ -675,7 +675,8 @@ PlanarMesh tessellate(const PlanarRegion& region, const SizeFunction& h,
   // of their separation distance".
   for (std::size_t i = 0; i < ps.p.size(); ++i) {
     if (!ps.movable[i]) continue;
-    const double r = params.perturbation * h(ps.p[i]) * std::sqrt(rng.uniform());
+    // At least 1e-6 of the spacing, so that no ring meets a Voronoi vertex of an exact lattice.
+    const double r = std::max(params.perturbation, 1e-6) * h(ps.p[i]) * std::sqrt(rng.uniform());
     const double a = 2.0 * geom::kPi * rng.uniform();
     ps.p[i] += Vec2(r * std::cos(a), r * std::sin(a));
   }

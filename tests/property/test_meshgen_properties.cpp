@@ -1,0 +1,113 @@
+// Element generation over random domains (meshgen/, Sect. 5): for random star-shaped polygons
+// with an optional island, random spacing, perturbation and seed, the elements cover the planar
+// region to 1e-9, every element is strictly convex and counter-clockwise, no two overlap, and
+// every shared side is a bond on the sphere.
+#include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "core/geom/intersection.hpp"
+#include "core/geom/polygon.hpp"
+#include "core/model/bond_detection.hpp"
+#include "meshgen/mesh.hpp"
+#include "meshgen/spec.hpp"
+
+namespace qusi::meshgen {
+namespace {
+
+using geom::Vec2;
+
+double shoelace(const std::vector<Vec2>& p) {
+  double a = 0.0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const Vec2& u = p[k];
+    const Vec2& w = p[(k + 1) % p.size()];
+    a += (u.x() - p[0].x()) * (w.y() - p[0].y()) - (w.x() - p[0].x()) * (u.y() - p[0].y());
+  }
+  return 0.5 * a;
+}
+
+RC_GTEST_PROP(MeshgenProperties, RandomDomainsGiveValidTilings, ()) {
+  const int n = *rc::gen::inRange(5, 12);
+  const double lon0 = *rc::gen::inRange(-179, 179);
+  const double lat0 = *rc::gen::inRange(-75, 75);
+  const double radius_deg = 0.2 + 0.05 * *rc::gen::inRange(0, 6);
+  const bool island = *rc::gen::arbitrary<bool>();
+  const int seed = *rc::gen::inRange(0, 1000000);
+  const double perturbation = 0.05 * *rc::gen::inRange(0, 7);
+  std::ostringstream spec;
+  spec.precision(17);
+  spec << "format = \"qusi-mesh-spec\"\nversion = 1\n[domain]\nkind = \"polygon\"\n"
+       << "outer_lonlat_deg = [";
+  std::vector<double> r(n);
+  for (int k = 0; k < n; ++k) r[k] = radius_deg * (0.7 + 0.06 * *rc::gen::inRange(0, 6));
+  const double coslat = std::cos(geom::deg_to_rad(lat0));
+  for (int k = 0; k <= n; ++k) {
+    const double a = 2.0 * geom::kPi * (k % n) / n;
+    double lon = lon0 + r[k % n] * std::cos(a) / coslat;
+    if (lon > 180.0) lon -= 360.0;
+    spec << (k ? ", " : "") << "[" << lon << ", " << lat0 + r[k % n] * std::sin(a) << "]";
+  }
+  spec << "]\n";
+  if (island) {
+    const double s = 0.2 * radius_deg;
+    spec << "islands_lonlat_deg = [[[" << lon0 << ", " << lat0 - s << "], [" << lon0 + s / coslat
+         << ", " << lat0 + s << "], [" << lon0 - s / coslat << ", " << lat0 + s << "], [" << lon0
+         << ", " << lat0 - s << "]]]\n";
+  }
+  spec << "[size]\nspacing_km = " << 111.0 * radius_deg / 6.0 << "\n[elements]\nseed = " << seed
+       << "\nperturbation = " << perturbation << "\n";
+  const MeshResult m = generate_mesh(parse_mesh_spec(spec.str(), "random.toml"));
+  RC_ASSERT(!m.planar.ice.empty());
+
+  double ice = 0.0;
+  const std::size_t ne = m.file.records.size();
+  std::vector<std::vector<Vec2>> poly(ne);
+  for (std::size_t e = 0; e < ne; ++e) {
+    poly[e] = element_polygon(m, e);
+    RC_ASSERT(geom::check_convex_polygon(poly[e]).ok());
+    RC_ASSERT(shoelace(poly[e]) > 0.0);
+    if (e < m.planar.ice.size()) ice += shoelace(poly[e]);
+  }
+  double region = 0.0;
+  for (const auto& ring : m.planar.region.rings) region += shoelace(ring.p);
+  // 1e-9: the elements tile the region exactly; only the summation rounds (~1e-15).
+  RC_ASSERT(std::abs(ice / region - 1.0) < 1e-9);
+  geom::Intersection x;
+  for (std::size_t a = 0; a < ne; ++a) {
+    for (std::size_t b = a + 1; b < ne; ++b) {
+      if (geom::separated(poly[a], poly[b])) continue;
+      geom::intersect_convex(poly[a], poly[b], x);
+      // Shared sides clip to rounding-sized overlaps (~1e-15 of the area).
+      RC_ASSERT(x.area_m2 <= 1e-9 * std::min(shoelace(poly[a]), shoelace(poly[b])));
+    }
+  }
+  // Shared sides (identical vertex coordinates in the file) are exactly the bonds found.
+  std::map<std::pair<std::pair<double, double>, std::pair<double, double>>, int> sides;
+  for (std::size_t e = 0; e < ne; ++e) {
+    const auto& v = m.file.records[e].vertices;
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      sides[{{v[k].lon_deg, v[k].lat_deg},
+             {v[(k + 1) % v.size()].lon_deg, v[(k + 1) % v.size()].lat_deg}}] = static_cast<int>(e);
+    }
+  }
+  int shared = 0;
+  for (std::size_t e = 0; e < ne; ++e) {
+    const auto& v = m.file.records[e].vertices;
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      const auto it = sides.find({{v[(k + 1) % v.size()].lon_deg, v[(k + 1) % v.size()].lat_deg},
+                                  {v[k].lon_deg, v[k].lat_deg}});
+      if (it != sides.end() && it->second > static_cast<int>(e)) ++shared;
+    }
+  }
+  const auto elements = model::make_elements(m.file, geom::kEarthRadius_m);
+  const auto bonds = model::detect_bonds(elements, model::bond_flags(m.file), geom::kEarthRadius_m);
+  RC_ASSERT(static_cast<int>(bonds.bonds.size()) == shared);
+  RC_ASSERT(bonds.violations.empty());
+}
+
+}  // namespace
+}  // namespace qusi::meshgen
