@@ -1,5 +1,7 @@
 #include "cases/case_library.hpp"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 
 namespace qusi::cases {
@@ -8,20 +10,36 @@ namespace detail {
 extern const std::span<const EmbeddedCase> kEmbeddedCases;
 }
 
+namespace {
+
+// The [case] name of a case file without validating the rest: a shipped case may refer to data
+// the user generates first (e.g. a mesh), and listing names must not need it.
+std::string name_of(const EmbeddedCase& c) {
+  try {
+    const toml::table t = toml::parse(c.text, c.path);
+    return t["case"]["name"].value_or(std::string());
+  } catch (const toml::parse_error&) {
+    return {};
+  }
+}
+
+std::filesystem::path file_of(const EmbeddedCase& c) {
+  return std::filesystem::path(QUSI_CASES_DIR) / c.path;
+}
+
+}  // namespace
+
 std::span<const EmbeddedCase> embedded_cases() noexcept {
   return detail::kEmbeddedCases;
 }
 
 std::optional<CaseConfig> find_case(std::string_view name) {
   for (const EmbeddedCase& c : embedded_cases()) {
-    // Cheap pre-filter: the name must appear in the text before it is worth parsing.
-    if (c.text.find(name) == std::string_view::npos) continue;
-    const std::filesystem::path file = std::filesystem::path(QUSI_CASES_DIR) / c.path;
+    if (name_of(c) != name) continue;
+    const std::filesystem::path file = file_of(c);
     CaseConfig config = parse_case_file(c.text, file.string(), file.parent_path());
-    if (config.name == name) {
-      config.source = file;
-      return config;
-    }
+    config.source = file;
+    return config;
   }
   return std::nullopt;
 }
@@ -29,8 +47,8 @@ std::optional<CaseConfig> find_case(std::string_view name) {
 std::vector<std::string> case_names() {
   std::vector<std::string> out;
   for (const EmbeddedCase& c : embedded_cases()) {
-    const std::filesystem::path file = std::filesystem::path(QUSI_CASES_DIR) / c.path;
-    out.push_back(parse_case_file(c.text, file.string(), file.parent_path()).name);
+    std::string n = name_of(c);
+    if (!n.empty()) out.push_back(std::move(n));
   }
   std::sort(out.begin(), out.end());
   return out;
