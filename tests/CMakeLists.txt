@@ -25,7 +25,7 @@ file(GLOB property_sources CONFIGURE_DEPENDS property/*.cpp)
 file(GLOB crosscheck_sources CONFIGURE_DEPENDS crosscheck/*.cpp)
 file(GLOB verification_sources CONFIGURE_DEPENDS verification/*.cpp)
 
-set(QUSI_TEST_DEPS qusi_meshgen qusi_runner qusi_verification qusi_cases qusi_integrators qusi_core qusi_contact qusi_geom)
+set(QUSI_TEST_DEPS qusi_meshgen qusi_reports qusi_runner qusi_verification qusi_cases qusi_integrators qusi_core qusi_contact qusi_geom)
 if(unit_sources)
   qusi_test(qusi_unit_tests LABEL unit SOURCES ${unit_sources} DEPS ${QUSI_TEST_DEPS})
   # The CLI tests run the built program; data tests read cases/ from the source tree.
