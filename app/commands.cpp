@@ -8,6 +8,8 @@ void register_commands(CLI::App& app, Commands& commands) {
   register_list(app, commands);
   register_audit(app, commands);
   register_mesh(app, commands);
+  register_suite(app, commands);
+  register_compare(app, commands);
 }
 
 }  // namespace qusi::app

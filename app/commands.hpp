@@ -17,6 +17,8 @@ void register_run(CLI::App& app, Commands& commands);
 void register_list(CLI::App& app, Commands& commands);
 void register_audit(CLI::App& app, Commands& commands);
 void register_mesh(CLI::App& app, Commands& commands);
+void register_suite(CLI::App& app, Commands& commands);
+void register_compare(CLI::App& app, Commands& commands);
 
 /// Adds every subcommand (one line each in commands.cpp).
 void register_commands(CLI::App& app, Commands& commands);

@@ -99,6 +99,7 @@ class Recorder final : public integrators::StepObserver {
       last_frame_step_ = step;
     }
     progress_.update(step, t);
+    if (on_step_) on_step_(dyn_, t, y);
     if (g_interrupted.load()) {
       summary_.interrupted = true;
       return false;
@@ -123,6 +124,7 @@ class Recorder final : public integrators::StepObserver {
     next = (std::floor(t / interval + 1e-9) + 1.0) * interval;
     return true;
   }
+  void set_hook(const StepHook& f) { on_step_ = f; }
   void start_at(double t) {
     next_frame_ = (std::floor(t / frame_interval_ + 1e-9) + 1.0) * frame_interval_;
     next_energy_ = energy_interval_ > 0
@@ -140,6 +142,7 @@ class Recorder final : public integrators::StepObserver {
   double next_frame_ = -1.0, next_energy_ = -1.0;
   Progress& progress_;
   RunSummary& summary_;
+  StepHook on_step_;
 };
 
 }  // namespace
@@ -216,10 +219,12 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
   progress.set_first(step0);
   Recorder rec(dyn, *stepper, writer.get(), config.output.interval_s,
                config.output.energy_interval_s, dt, e0, progress, summary);
+  rec.set_hook(options.on_step);
   if (!options.restart) {
     rec.record_energy(0, 0.0, y);
     if (writer) writer->write_frame(0, 0.0, y, dyn, stepper->save_state());
   }
+  if (options.on_step) options.on_step(dyn, t0, y);
   rec.start_at(t0);
   const auto wall0 = std::chrono::steady_clock::now();
   integrators::RunResult result;

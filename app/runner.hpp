@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -11,6 +12,9 @@
 #include "core/model/world_dynamics.hpp"
 
 namespace qusi::app {
+
+/// Called with the dynamics at the start of a run and after every accepted step.
+using StepHook = std::function<void(model::WorldDynamics&, double t, const model::Vector& y)>;
 
 struct RunOptions {
   std::optional<std::string> integrator;        ///< overrides time.integrator
@@ -25,6 +29,9 @@ struct RunOptions {
   std::int64_t restart_frame = -1;
   bool progress = false;     ///< progress bar (steps/s, ETA) on stderr
   bool write_output = true;  ///< false: run without an HDF5 file (tests, audits)
+  /// Called with the dynamics at the start and after every accepted step, once that step's
+  /// output is written (the suite records its probes through it).
+  StepHook on_step;
 };
 
 struct RunSummary {
