@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "cases/case_library.hpp"
 #include "core/geom/quaternion.hpp"
@@ -679,13 +680,19 @@ CaseRun run_analytic(const AnalyticCase& c, const RunSettings& settings) {
     run.failure = e.what();
   }
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  run.observed = c.measure(world, run.t_end_s, y);
-  run.expected =
-      settings.expected.empty() ? c.reference(*config, world, y0, run.t_end_s) : settings.expected;
-  for (std::size_t k = 0; k < run.observed.size(); ++k) {
-    run.error = std::max(run.error, std::abs(run.observed[k] - run.expected[k]));
+  if (settings.compute_error) {
+    run.observed = c.measure(world, run.t_end_s, y);
+    run.expected = settings.expected.empty() ? c.reference(*config, world, y0, run.t_end_s)
+                                             : settings.expected;
+    if (run.expected.size() != run.observed.size()) {
+      throw std::invalid_argument("run_analytic: " + std::string(c.name) +
+                                  ": expected values of the wrong size");
+    }
+    for (std::size_t k = 0; k < run.observed.size(); ++k) {
+      run.error = std::max(run.error, std::abs(run.observed[k] - run.expected[k]));
+    }
+    if (!std::isfinite(run.error)) run.error = std::numeric_limits<double>::infinity();
   }
-  if (!std::isfinite(run.error)) run.error = std::numeric_limits<double>::infinity();
   if (settings.record_trace && !run.failed) run.checks = c.checks(*config, world, rec.trace);
   return run;
 }

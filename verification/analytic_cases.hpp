@@ -72,6 +72,8 @@ struct RunSettings {
   /// Expected values already computed for this (case, t_end), e.g. by an audit that runs the
   /// case many times; empty: compute them (the point-mass references cost ~0.1 s).
   std::vector<double> expected;
+  /// false: skip the observable and its reference (energy audits need neither).
+  bool compute_error = true;
 };
 
 struct CaseRun {

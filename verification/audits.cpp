@@ -165,7 +165,7 @@ std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
         rs.dt_s = config.time.dt_s / std::pow(2.0, level);
         rs.t_end_s = t_end;
         rs.record_trace = false;
-        rs.expected = {0.0};
+        rs.compute_error = false;
         const CaseRun r = run_analytic(c, rs);
         failed = failed || r.failed;
         value[level] = c.conservative ? r.max_rel_energy_drift
