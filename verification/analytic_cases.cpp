@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 
 #include "cases/case_library.hpp"
@@ -537,51 +538,53 @@ double inertial_period(const cases::CaseConfig& c) {
 }
 
 // Error floors: vertex or centroid positions are absolute positions on a sphere of radius R,
-// resolved to R ε = 1.4e-9 m per quaternion operation, accumulating over ~1e3 steps (1e-7 m);
-// the point-mass references integrate 3-D positions of size R over 5e4 steps (1e-7 m, 1e-6 m over
-// the 2 km drag drift); the bonded-pair references are linear, the model's corner springs are
-// not: their geometric nonlinearity is (amplitude/size) ~ 1e-6 of the 1-2 cm amplitudes (1e-8 m
-// for the normal mode, 3e-8 m for the scissor mode's corner displacement).
+// resolved to R ε = 1.4e-9 m per quaternion operation: their rounding accumulates per step
+// (1.5e-10 m per step of free drift and of drag with Coriolis, 2e-10 m per inertial step,
+// measured as the plateaus of the convergence sweeps), on top of 1e-8 m; the straight drag
+// case's point-mass reference itself plateaus at 1e-6 m; the bonded-pair references are linear, the
+// model's corner springs are not: their geometric nonlinearity is (amplitude/size) ~ 1e-6 of the
+// 1-2 cm amplitudes (1e-8 m for the normal mode, 3e-8 m for the scissor mode's corner
+// displacement).
 constexpr std::array kCases = {
     AnalyticCase{"verify-drift-great-circle", "free drift without spin on a great circle", true,
-                 true, true, "m", 1e-7, 1e-12, &no_period, &drift_measure, &drift_reference,
-                 &drift_probe, &drift_checks},
+                 true, true, true, "m", 1e-8, 1.5e-10, 1e-12, &no_period, &drift_measure,
+                 &drift_reference, &drift_probe, &drift_checks},
     AnalyticCase{"verify-drift-spin-rigid", "spinning free drift, rigid equations (symmetric top)",
-                 true, false, true, "m", 1e-7, 1e-12, &no_period, &drift_measure, &drift_reference,
-                 &drift_probe, &drift_checks},
+                 true, false, true, true, "m", 1e-8, 1.5e-10, 1e-12, &no_period, &drift_measure,
+                 &drift_reference, &drift_probe, &drift_checks},
     AnalyticCase{"verify-drift-spin-paper", "spinning free drift, eq 37 (constant body rates)",
-                 true, false, true, "m", 1e-7, 1e-12, &no_period, &drift_measure, &drift_reference,
-                 &drift_probe, &drift_checks},
-    AnalyticCase{"verify-inertial-75n", "inertial oscillation at 75 N", true, false, true, "m",
-                 1e-7, 1e-12, &inertial_period, &centroid_measure, &point_mass_reference,
-                 &velocity_probe, &inertial_checks},
+                 true, false, true, true, "m", 1e-8, 1.5e-10, 1e-12, &no_period, &drift_measure,
+                 &drift_reference, &drift_probe, &drift_checks},
+    AnalyticCase{"verify-inertial-75n", "inertial oscillation at 75 N", true, false, true, false,
+                 "m", 1e-8, 2e-10, 1e-12, &inertial_period, &centroid_measure,
+                 &point_mass_reference, &velocity_probe, &inertial_checks},
     AnalyticCase{"verify-inertial-30n", "inertial oscillation at 30 N, full metric", true, false,
-                 true, "m", 1e-7, 1e-12, &inertial_period, &centroid_measure, &point_mass_reference,
-                 &velocity_probe, &inertial_checks},
+                 true, false, "m", 1e-8, 2e-10, 1e-12, &inertial_period, &centroid_measure,
+                 &point_mass_reference, &velocity_probe, &inertial_checks},
     AnalyticCase{"verify-drag-terminal", "drift to terminal velocity under wind and ocean drag",
-                 true, false, false, "m", 1e-6, 1e-12, &no_period, &centroid_measure,
+                 true, false, false, false, "m", 1e-6, 0.0, 1e-12, &no_period, &centroid_measure,
                  &point_mass_reference, &velocity_probe, &drag_checks},
     AnalyticCase{"verify-drag-terminal-coriolis", "drift to terminal velocity with Coriolis", true,
-                 false, false, "m", 1e-6, 1e-12, &no_period, &centroid_measure,
+                 false, false, false, "m", 1e-8, 1.5e-10, 1e-12, &no_period, &centroid_measure,
                  &point_mass_reference, &velocity_probe, &drag_checks},
     AnalyticCase{"verify-bond-oscillation", "normal oscillation of a bonded pair", true, true, true,
-                 "m", 1e-8, 3e-8, &bond_period, &separation_measure, &bond_reference,
+                 true, "m", 1e-8, 0.0, 3e-8, &bond_period, &separation_measure, &bond_reference,
                  &separation_probe, &bond_checks},
     AnalyticCase{"verify-bond-damped", "damped normal oscillation of a bonded pair", true, false,
-                 false, "m", 1e-8, 3e-8, &bond_period, &separation_measure, &bond_reference,
-                 &separation_probe, &bond_checks},
+                 false, true, "m", 1e-8, 0.0, 3e-8, &bond_period, &separation_measure,
+                 &bond_reference, &separation_probe, &bond_checks},
     AnalyticCase{"verify-bond-scissor", "rotational (scissor) mode of a bonded pair", true, true,
-                 true, "m", 3e-8, 3e-8, &scissor_period, &scissor_measure, &scissor_reference,
-                 &scissor_probe, &scissor_checks},
-    AnalyticCase{"verify-collision-head-on", "head-on elastic collision", false, true, true, "m/s",
-                 1e-9, 3e-8, &no_period, &velocities_measure, &swapped_reference, &collision_probe,
-                 &head_on_checks},
+                 true, true, "m", 3e-8, 0.0, 3e-8, &scissor_period, &scissor_measure,
+                 &scissor_reference, &scissor_probe, &scissor_checks},
+    AnalyticCase{"verify-collision-head-on", "head-on elastic collision", false, true, true, false,
+                 "m/s", 1e-9, 0.0, 3e-8, &no_period, &velocities_measure, &swapped_reference,
+                 &collision_probe, &head_on_checks},
     AnalyticCase{"verify-collision-oblique", "oblique frictionless collision", false, true, true,
-                 "relative", 1e-10, 3e-8, &no_period, &invariants_measure, &zero_reference,
-                 &oblique_probe, &oblique_checks},
+                 false, "relative", 1e-10, 0.0, 3e-8, &no_period, &invariants_measure,
+                 &zero_reference, &oblique_probe, &oblique_checks},
     AnalyticCase{"verify-friction-stop", "Coulomb sliding to rest against a coast element", false,
-                 false, false, "m", 1e-6, 3e-8, &no_period, &friction_measure, &friction_reference,
-                 &friction_probe, &friction_checks},
+                 false, false, false, "m", 1e-6, 0.0, 3e-8, &no_period, &friction_measure,
+                 &friction_reference, &friction_probe, &friction_checks},
 };
 
 class TraceRecorder final : public integrators::StepObserver {
@@ -590,6 +593,7 @@ class TraceRecorder final : public integrators::StepObserver {
                 bool record_energy)
       : case_(c), dyn_(dyn), run_(run), trace_on_(record_trace), energy_on_(record_energy) {}
   bool on_step(std::int64_t, double t, const Vector& y, const model::StepReport&) override {
+    if (error_hook) error_hook(t, y);
     if (trace_on_) {
       trace.t.push_back(t);
       trace.values.push_back(case_.probe(dyn_.world(), t, y));
@@ -609,6 +613,7 @@ class TraceRecorder final : public integrators::StepObserver {
     run_.energy1 = e;
   }
   Trace trace;
+  std::function<void(double, const Vector&)> error_hook;
 
  private:
   const AnalyticCase& case_;
@@ -668,6 +673,15 @@ CaseRun run_analytic(const AnalyticCase& c, const RunSettings& settings) {
   const Vector y0 = y;
   run.energy0 = dyn.energies(0.0, y);
   TraceRecorder rec(c, dyn, run, settings.record_trace, settings.record_energy);
+  double sup_error = 0.0;
+  if (settings.compute_error && c.sup_norm) {
+    rec.error_hook = [&](double t, const Vector& yt) {
+      const std::vector<double> m = c.measure(world, t, yt);
+      const std::vector<double> r = c.reference(*config, world, y0, t);
+      for (std::size_t k = 0; k < m.size(); ++k)
+        sup_error = std::max(sup_error, std::abs(m[k] - r[k]));
+    };
+  }
   rec.on_step(0, 0.0, y, {});
   const auto wall0 = std::chrono::steady_clock::now();
   try {
@@ -691,6 +705,7 @@ CaseRun run_analytic(const AnalyticCase& c, const RunSettings& settings) {
     for (std::size_t k = 0; k < run.observed.size(); ++k) {
       run.error = std::max(run.error, std::abs(run.observed[k] - run.expected[k]));
     }
+    if (c.sup_norm) run.error = std::max(run.error, sup_error);
     if (!std::isfinite(run.error)) run.error = std::numeric_limits<double>::infinity();
   }
   if (settings.record_trace && !run.failed) run.checks = c.checks(*config, world, rec.trace);

@@ -34,13 +34,21 @@ struct Trace {
 struct AnalyticCase {
   std::string_view name;  ///< the case file's [case] name
   std::string_view summary;
-  bool smooth;                  ///< the exact solution is smooth: the order test applies
-  bool position_forces_only;    ///< every acceleration depends on position only
-  bool conservative;            ///< no forcing, no dissipation: the energy is an invariant
+  bool smooth;                ///< the exact solution is smooth: the order test applies
+  bool position_forces_only;  ///< every acceleration depends on position only
+  bool conservative;          ///< no forcing, no dissipation: the energy is an invariant
+  /// The reference is closed-form and cheap at any t: the error is then the largest deviation
+  /// over every step of the run (a sup norm, which does not alternate with the phase at which
+  /// the run happens to end); otherwise the error at the end of the run.
+  bool sup_norm;
   std::string_view error_unit;  ///< unit of the error measure
   /// Round-off floor of the error measure (its unit): below it, errors say nothing about the
   /// integrator. Set per case from what limits it (see the table in analytic_cases.cpp).
   double error_floor;
+  /// Part of the floor that grows with the number of steps (rounding of absolute positions on a
+  /// sphere of radius R accumulates step by step), in the error's unit per step; the floor of a
+  /// run of n steps is max(error_floor, floor_per_step · n).
+  double floor_per_step;
   /// Floor of the relative energy drift or budget residual: rounding of the energy sums, and for
   /// cases with contacts the O((d/R)²) tangent-plane mapping of Sect. 4.3.
   double energy_floor;

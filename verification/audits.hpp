@@ -2,7 +2,7 @@
 // registered steppers (the tables, not a list of names), so a new case or stepper is audited with
 // no other edit.
 //
-// Convergence: each case at dt, dt/2, dt/4, dt/8 (adaptive steppers: rtol 1e-6 .. 1e-12 with dt
+// Convergence: each case at dt, dt/2, dt/4, dt/8 (adaptive steppers: rtol 1e-4 .. 1e-10 with dt
 // as the largest step), error against the exact reference, observed order from the finest pair
 // of errors above the round-off floor. A row fails when a smooth case shows an order below the
 // declared one minus 0.2 (DESIGN.md: measure, do not assume).

@@ -33,7 +33,7 @@ const double kSqrt3 = std::sqrt(3.0);
 // ---- the probe ---------------------------------------------------------------------------------
 
 // Per watched pair, in this order after the pair's label "I-J.".
-constexpr std::array<std::string_view, 12> kPairFields = {
+constexpr std::array<std::string_view, 13> kPairFields = {
     "state",           // 1 bond, 2 collision contact, 0 none
     "D",               // D_b or D_c
     "sigma_n_Pa",      // eq 15 (bond) or |F|/(b_w h) (collision); compressive positive
@@ -46,6 +46,7 @@ constexpr std::array<std::string_view, 12> kPairFields = {
     "delta_s_m",       // and across it (in element i's tangent plane), opening positive
     "strain_n",        // delta / initial centroid distance (d_i + d_j for a bond)
     "strain_s",
+    "rotation_rad",  // spin of J minus spin of I about their own radial axes since t = 0
 };
 constexpr std::array<std::string_view, 12> kGlobalColumns = {
     "t_s",
@@ -77,6 +78,13 @@ Vec2 centroid_in_plane(const World& w, int i, int j, double t, const Vector& y) 
   const Mat3 mj = w.attitude(j, t, y).toRotationMatrix();
   const Vec3 x = r * (mi.transpose() * mj.col(2));
   return (r / x.z()) * x.head<2>();
+}
+
+// Rotation of element e about its own radial axis since t = 0 (rad): the z angle of q0⁻¹ q, which
+// a translation along a great circle (body rates with Ω_z = 0) leaves at zero.
+double spin_angle(const World& w, int e, double t, const Vector& y) {
+  const Quat rel = w.element(e).attitude0.conjugate() * w.attitude(e, t, y);
+  return 2.0 * std::atan2(rel.z(), rel.w());
 }
 
 Vec3 angular_momentum(const World& w, double t, const Vector& y) {
@@ -130,12 +138,14 @@ class Recorder {
       const Vec2 n0 = p0_[k] / len;
       const Vec2 d = now - p0_[k];
       const double dn = d.dot(n0), ds = d.dot(geom::perp(n0));
+      const double rot = spin_angle(w, p.j, t, y) - spin_angle(w, p.i, t, y);
       if (it == contacts.end()) {
-        row.insert(row.end(), {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, dn, ds, dn / len, ds / len});
+        row.insert(row.end(),
+                   {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, dn, ds, dn / len, ds / len, rot});
       } else {
         row.insert(row.end(), {it->bond ? 1.0 : 2.0, it->durability, it->sigma_n_Pa, it->sigma_s_Pa,
                                it->normal_force_N, it->energy_J, it->overlap_area_m2,
-                               it->overlap_offset_m2, dn, ds, dn / len, ds / len});
+                               it->overlap_offset_m2, dn, ds, dn / len, ds / len, rot});
       }
     }
     out_.rows.push_back(std::move(row));
