@@ -257,15 +257,11 @@ int run_suite(const SuiteArgs& args) {
   const double conv_wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   int conv_failed = 0;
-  for (const auto& row : conv) {
-    conv_failed += !row.pass;
-    if (row.smooth && !row.adaptive && std::isfinite(row.observed_order)) {
-      add_metric("convergence/" + row.case_name + "/" + row.integrator + "/observed_order",
-                 row.observed_order, 0.1,
-                 "order from the finest pair of errors, reproducible to rounding; a changed "
-                 "stepper or law moves it by about one order");
-    }
-  }
+  for (const auto& row : conv) conv_failed += !row.pass;
+  // Observed orders are not metrics: they are checked row by row, and near the round-off floor
+  // they move with the audit's design; the row count catches a stepper or case that disappeared.
+  add_metric("convergence/rows", static_cast<double>(conv.size()), 0.5,
+             "a count: a stepper, table or case left the audit");
   add_metric("convergence/rows_failed", conv_failed, 0.5, "a count: any change is a regression");
   progress.line("audit", "convergence" + std::string(args.fast ? " (quick)" : ""), conv_ok,
                 count(conv_failed, static_cast<int>(conv.size()), "rows"), conv_wall);
@@ -277,6 +273,8 @@ int run_suite(const SuiteArgs& args) {
   int energy_failed = 0;
   for (const auto& row : energy) energy_failed += !row.pass;
   add_metric("energy/rows_failed", energy_failed, 0.5, "a count: any change is a regression");
+  add_metric("energy/rows", static_cast<double>(energy.size()), 0.5,
+             "a count: a stepper or case left the audit");
   progress.line("audit", "energy" + std::string(args.fast ? " (quick)" : ""), energy_ok,
                 count(energy_failed, static_cast<int>(energy.size()), "rows"), energy_wall);
   summary["audits"] = {{"convergence",

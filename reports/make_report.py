@@ -63,6 +63,11 @@ def masked(series, pair, field):
     return v
 
 
+def cell(text):
+    """Text for a Markdown table cell: a literal | (as in |σ_t|) would end the cell."""
+    return str(text).replace("|", "\\|")
+
+
 def fmt(v):
     if v is None:
         return "n/a"
@@ -107,27 +112,44 @@ def plot_case(case, out_dir, run_dir):
     ax.set(title="stress (compressive positive)", xlabel="t (s)", ylabel="MPa")
 
     ax = axes[0, 1]
+    # Against strain, or against the relative rotation when the centroids do not move.
+    strains = max(np.max(np.abs(s[f"{p}.strain_{x}"])) for p in pairs for x in "ns")
+    by_rotation = strains < 1e-9 and max(np.max(np.abs(s[f"{p}.rotation_rad"])) for p in pairs) > 0
     for k, p in enumerate(pairs):
         c = colours[k % len(colours)]
+        xn = s[f"{p}.rotation_rad"] if by_rotation else s[f"{p}.strain_n"]
+        xs = s[f"{p}.rotation_rad"] if by_rotation else s[f"{p}.strain_s"]
         sn = masked(s, p, "sigma_n_Pa")
         if shown(sn, stress_scale):
-            ax.plot(s[f"{p}.strain_n"], sn / 1e6, color=c, lw=width(k), label=f"σ_n vs ε_n {p}")
+            ax.plot(xn, sn / 1e6, color=c, lw=width(k), label=f"σ_n {p}")
         ss = masked(s, p, "sigma_s_Pa")
         if shown(ss, stress_scale):
-            ax.plot(s[f"{p}.strain_s"], ss / 1e6, color=c, ls=":", lw=width(k),
-                    label=f"σ_s vs ε_s {p}")
-    ax.set(title="stress vs strain (strain = displacement / (d_i + d_j))", xlabel="strain",
-           ylabel="MPa")
+            ax.plot(xs, ss / 1e6, color=c, ls=":", lw=width(k), label=f"σ_s {p}")
+    if by_rotation:
+        ax.set(title="stress vs rotation of J relative to I", xlabel="rotation (rad)",
+               ylabel="MPa")
+    else:
+        ax.set(title="stress vs strain (ε = displacement / (d_i + d_j))",
+               xlabel="strain", ylabel="MPa")
     ax.ticklabel_format(axis="x", style="sci", scilimits=(-2, 3))
 
     ax = axes[0, 2]
     for name, label, lw in [("total_J", "total (kinetic + bond + collision)", 3.0),
                             ("bond_J", "bond", 1.3), ("collision_J", "collision", 1.3),
                             ("kinetic_J", "kinetic", 1.3)]:
-        if shown(s[name], np.max(np.abs(s["total_J"]))) or name == "total_J":
+        if shown(s[name], np.max(np.abs(s["total_J"]))) or name in ("total_J", "kinetic_J"):
             ax.plot(t, s[name], lw=lw, label=label)
     if twin is not None:
         ax.plot(twin["t_s"], twin["bond_J"], ls="--", lw=1, label=f"bond ({twin_label})")
+        # The comparison itself: the relative difference of the two bond energies.
+        n = min(len(t), len(twin["t_s"]))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = (s["bond_J"][:n] - twin["bond_J"][:n]) / twin["bond_J"][:n]
+        axd = ax.twinx()
+        axd.plot(t[:n], rel, color="purple", lw=1)
+        axd.set_ylabel(f"(W_b − W_b {twin_label}) / W_b {twin_label}", color="purple",
+                       fontsize=8)
+        axd.tick_params(axis="y", colors="purple")
     ax.set(title="energy", xlabel="t (s)", ylabel="J")
 
     ax = axes[1, 0]
@@ -142,6 +164,20 @@ def plot_case(case, out_dir, run_dir):
     ax.set(title="durability", xlabel="t (s)", ylim=(-0.05, 1.05))
 
     ax = axes[1, 1]
+    # Force per stress is the contact face w h; a force below 1e-3 of the stress scale times that
+    # is rounding (pure shear has none): keep such a curve on the scale of the case.
+    ratios = []
+    for p in pairs:
+        f, sn = masked(s, p, "normal_force_N"), masked(s, p, "sigma_n_Pa")
+        good = np.isfinite(f) & np.isfinite(sn) & (sn != 0)
+        ratios += list(f[good] / sn[good])
+    force_scale = stress_scale * float(np.median(ratios)) if ratios else 0.0
+    fmax = max(np.nanmax(np.abs(np.nan_to_num(masked(s, p, "normal_force_N")))) for p in pairs)
+    if 0 < fmax < 1e-3 * force_scale:
+        ax.set_ylim(-force_scale / 1e6, force_scale / 1e6)
+        ax.text(0.5, 0.9, "normal force ≈ 0 (rounding level)", transform=ax.transAxes,
+                ha="center", fontsize=8)
+    area_ax = None
     for k, p in enumerate(pairs):
         c = colours[k % len(colours)]
         f = masked(s, p, "normal_force_N")
@@ -149,11 +185,14 @@ def plot_case(case, out_dir, run_dir):
             ax.plot(t, f / 1e6, color=c, lw=width(k), label=f"F {p}")
         ao = masked(s, p, "A_o_m2")
         if np.nanmax(np.nan_to_num(ao)) > 0:
-            ax2 = ax.twinx()
-            ax2.plot(t, masked(s, p, "A_i_m2"), color="grey", lw=0.8, label=f"A_i {p}")
-            ax2.plot(t, ao, color="black", lw=0.8, ls="--", label=f"A_o {p}")
-            ax2.set_ylabel("m²")
-            ax2.legend(fontsize=7, loc="lower right")
+            if area_ax is None:
+                area_ax = ax.twinx()
+                area_ax.set_ylabel("overlap A_i, offset A_o (m²)")
+            area_ax.plot(t, masked(s, p, "A_i_m2"), color=c, lw=0.8, alpha=0.6,
+                         label=f"A_i {p}")
+            area_ax.plot(t, ao, color=c, lw=0.8, ls="--", alpha=0.6, label=f"A_o {p}")
+    if area_ax is not None:
+        area_ax.legend(fontsize=7, loc="lower right")
     ax.set(title="contact normal force (bond F⊥ or collision |F|)", xlabel="t (s)", ylabel="MN")
 
     ax = axes[1, 2]
@@ -194,34 +233,56 @@ def plot_convergence(rows, out_dir):
     steppers = [k for k in by if not k.startswith("arkode-erk:")]
     tables = [k for k in by if k.startswith("arkode-erk:")]
 
-    def panel(ax, name, rs):
-        colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colours = [plt.get_cmap("tab20")(k) for k in range(20)]
+    case_names = sorted({r["case"] for r in rows})
+    colour_of = {c: colours[k % len(colours)] for k, c in enumerate(case_names)}
+
+    def anchor(r, x, errs):
+        """The pair of errors the observed order was measured from (the audit's finest pair above
+        its floor), so the declared slope is drawn where the order was tested."""
+        obs = r["observed_order"]
+        for k in range(len(errs) - 1, 0, -1):
+            if errs[k] > 0 and errs[k - 1] > 0 and obs is not None:
+                o = np.log(errs[k - 1] / errs[k]) / np.log(x[k - 1] / x[k])
+                if abs(o - obs) < 1e-9 * max(1.0, abs(obs)):
+                    return k
+        return None
+
+    def panel(ax, name, rs, legend=True, title_size=9):
         n = 0
+        failed = False
         for r in rs:
             errs = np.array([np.nan if e is None else e for e in r["errors"]], dtype=float)
             x = np.array(r["tolerances"] if r["adaptive"] else r["dts"], dtype=float)
             ok = np.isfinite(errs) & (errs > 0)
             if ok.sum() < 2:
                 continue
-            c = colours[n % len(colours)]
+            c = colour_of[r["case"]]
             n += 1
+            failed = failed or not r["pass"]
             lab = f"{r['case']} ({'pass' if r['pass'] else 'FAIL'}, obs {fmt(r['observed_order'])})"
-            ax.loglog(x[ok], errs[ok], "o-", color=c, ms=3, label=lab)
-            if r["smooth"] and not r["adaptive"]:
+            ax.loglog(x[ok], errs[ok], "o-" if r["pass"] else "x-", color=c, ms=3, label=lab)
+            k = anchor(r, x, errs) if r["smooth"] and not r["adaptive"] else None
+            if k is not None:
+                # The declared order's slope through the measured pair, drawn a factor 3 below
+                # it over the whole dt range so that it stays visible where the data follow it.
                 p = r["declared_order"]
-                x0, e0 = x[ok][-1], errs[ok][-1]
-                xs = np.array([x0, x[ok][0]])
-                ax.loglog(xs, e0 * (xs / x0) ** p, ":", color=c, lw=1)
-        ax.set_title(f"{name}" + (" (dotted: declared order)" if n else ""), fontsize=9)
+                xs = np.array([x[-1], x[0]])
+                ax.loglog(xs, errs[k] / 3.0 * (xs / x[k]) ** p, ":", color=c, lw=1.2)
+        ax.set_title(name + (" — FAIL" if failed else ""), fontsize=title_size,
+                     color="red" if failed else "black")
         ax.set_xlabel("rtol" if rs and rs[0]["adaptive"] else "dt (s)")
         ax.set_ylabel("error (case units)")
         ax.grid(alpha=0.3, which="both")
-        if n:
+        if n and legend:
             ax.legend(fontsize=6)
 
     for name in steppers:
         fig, ax = plt.subplots(figsize=(8, 5.5))
-        panel(ax, f"{name}: declared order {by[name][0]['declared_order']}", by[name])
+        kind = ("error vs rtol" if by[name][0]["adaptive"]
+                else "dotted: the declared slope, ×1/3 below the measured pair")
+        orders = "/".join(str(o) for o in sorted({r["declared_order"] for r in by[name]}))
+        panel(ax, f"{name}: declared order {orders} per row ({kind})", by[name])
         fig.tight_layout()
         path = os.path.join(out_dir, f"convergence-{name}.png")
         fig.savefig(path, dpi=80)
@@ -230,13 +291,20 @@ def plot_convergence(rows, out_dir):
     if tables:
         cols = 5
         nrows = (len(tables) + cols - 1) // cols
-        fig, axes = plt.subplots(nrows, cols, figsize=(4 * cols, 3.2 * nrows), squeeze=False)
+        fig, axes = plt.subplots(nrows, cols, figsize=(4 * cols, 3.2 * nrows + 1.2),
+                                 squeeze=False)
         for k, name in enumerate(tables):
-            panel(axes[k // cols][k % cols], name.split(":", 1)[1] +
-                  f" (p = {by[name][0]['declared_order']})", by[name])
+            short = name.split(":", 1)[1].replace("ARKODE_", "")
+            orders = "/".join(str(o) for o in sorted({r["declared_order"] for r in by[name]}))
+            panel(axes[k // cols][k % cols], f"{short} (p = {orders})",
+                  by[name], legend=False, title_size=8)
         for k in range(len(tables), nrows * cols):
             axes[k // cols][k % cols].axis("off")
-        fig.tight_layout()
+        handles = [plt.Line2D([], [], color=colour_of[c], marker="o", ms=3) for c in case_names]
+        fig.legend(handles, case_names, loc="lower center", ncol=5, fontsize=8)
+        fig.suptitle("arkode-erk, every ERK table: error vs dt (dotted: the declared slope through "
+                     "the pair the order was measured from, shifted down ×1/3; x: a failing row)", fontsize=10)
+        fig.tight_layout(rect=(0, 0.08, 1, 0.97))
         path = os.path.join(out_dir, "convergence-arkode-erk-tables.png")
         fig.savefig(path, dpi=70)
         plt.close(fig)
@@ -316,7 +384,7 @@ def main(argv):
     for k, v in h5prov.items():
         prov_rows.append((f"HDF5 root attribute {k}", v))
     md.append("## Provenance\n\n| | |\n|---|---|")
-    md += [f"| {k} | {v} |" for k, v in prov_rows]
+    md += [f"| {cell(k)} | {cell(v)} |" for k, v in prov_rows]
     md.append("\nEvery case's effective parameters are in summary.json (`cases[].parameters`) and "
               "in each run's HDF5 `/params` attributes; index.html lists them per case.\n")
     h.append("<h2>Provenance</h2><table>" + "".join(
@@ -355,8 +423,8 @@ def main(argv):
         hl = ["<table><tr><th>check</th><th>value</th><th>limit</th><th>result</th>"
               "<th>reason</th></tr>"]
         for k in checks:
-            mdl.append(f"| {k['name']} | {fmt(k['value'])} | {fmt(k['limit'])} | "
-                       f"{status(k['pass'])} | {k['reason']} |")
+            mdl.append(f"| {cell(k['name'])} | {fmt(k['value'])} | {fmt(k['limit'])} | "
+                       f"{status(k['pass'])} | {cell(k['reason'])} |")
             hl.append(f"<tr><td>{html.escape(k['name'])}</td><td>{fmt(k['value'])}</td>"
                       f"<td>{fmt(k['limit'])}</td><td class='{'pass' if k['pass'] else 'fail'}'>"
                       f"{'pass' if k['pass'] else 'FAIL'}</td><td>{html.escape(k['reason'])}</td>"
@@ -372,7 +440,8 @@ def main(argv):
     md.append("## Idealised cases (Part II)\n")
     h.append("<h2>Idealised cases (Part II)</h2>")
     for c in idealised:
-        md.append(f"### {c['name']}\n\n{c['section']}: {c.get('description', c['summary'])}"
+        md.append(f"<a id=\"{c['name']}\"></a>\n\n### {c['name']}\n\n{c['section']}: "
+                  f"{c.get('description', c['summary'])}"
                   f" — {status(c['pass'])}, {c['steps']} steps, {c['wall_s']:.2f} s.\n")
         h.append(f"<h3 id='{c['name']}'>{html.escape(c['name'])}</h3><p>{c['section']}: "
                  f"{html.escape(c.get('description', c['summary']))} — "
@@ -403,7 +472,8 @@ def main(argv):
     md.append("## Analytic verification cases\n")
     h.append("<h2>Analytic verification cases</h2>")
     for c in analytic:
-        md.append(f"### {c['name']}\n\n{c['summary']}: {c['integrator']}, dt = {fmt(c['dt_s'])} s, "
+        md.append(f"<a id=\"{c['name']}\"></a>\n\n### {c['name']}\n\n{c['summary']}: "
+                  f"{c['integrator']}, dt = {fmt(c['dt_s'])} s, "
                   f"error vs exact reference {fmt(c['error'])} {c['error_unit']} — "
                   f"{status(c['pass'])}.\n")
         h.append(f"<h3 id='{c['name']}'>{html.escape(c['name'])}</h3><p>"
@@ -419,7 +489,7 @@ def main(argv):
     intro = (f"Each analytic case at dt, dt/2, dt/4, dt/8 (adaptive steppers: rtol), error against "
              f"the exact reference; {a['rows']} rows, {a['failed']} failed"
              f"{' (quick mode)' if a['quick'] else ''}. Table: convergence.md.")
-    md.append(f"## Convergence audit\n\n{intro}\n")
+    md.append(f"<a id=\"convergence-audit\"></a>\n\n## Convergence audit\n\n{intro}\n")
     h.append(f"<h2 id='convergence-audit'>Convergence audit</h2><p>{html.escape(intro)} "
              "<a href='convergence.md'>convergence.md</a></p>")
     failing = [r for r in conv_rows if not r["pass"]]
@@ -436,7 +506,7 @@ def main(argv):
     intro = (f"Conservative cases: relative drift of the total energy; dissipative cases: budget "
              f"residual relative to the largest term; {a['rows']} rows, {a['failed']} failed"
              f"{' (quick mode)' if a['quick'] else ''}. Table: energy.md.")
-    md.append(f"## Energy audit\n\n{intro}\n")
+    md.append(f"<a id=\"energy-audit\"></a>\n\n## Energy audit\n\n{intro}\n")
     h.append(f"<h2 id='energy-audit'>Energy audit</h2><p>{html.escape(intro)} "
              "<a href='energy.md'>energy.md</a></p>")
     if energy_rows:
