@@ -880,7 +880,7 @@ PlanarMesh tessellate(const PlanarRegion& region, const SizeFunction& h,
   auto& E = mesh.elements();
   auto& alive = mesh.alive();
   for (int pass = 0; pass < 6; ++pass) {
-    std::vector<std::pair<double, int>> todo;
+    std::vector<std::pair<double, int>> to_merge;
     for (int e = 0; e < static_cast<int>(E.size()); ++e) {
       if (!alive[e]) continue;
       const auto pos = positions(b.v, E[e]);
@@ -890,11 +890,11 @@ PlanarMesh tessellate(const PlanarRegion& region, const SizeFunction& h,
       const bool small = area < params.min_area_fraction * hexagon_area(h(cen));
       const bool thin = aspect_ratio(pos) > params.max_aspect_ratio;
       const bool bad = !convex_ok(pos, kMinTurn_rad);
-      if (small || thin || bad) todo.emplace_back(area, e);
+      if (small || thin || bad) to_merge.emplace_back(area, e);
     }
-    std::sort(todo.begin(), todo.end());
+    std::sort(to_merge.begin(), to_merge.end());
     int merged = 0;
-    for (const auto& [area, e] : todo) {
+    for (const auto& [area, e] : to_merge) {
       if (!alive[e]) continue;
       Mesh::Plan best, plan;
       for (const auto& [k, q] : mesh.neighbours(e)) {

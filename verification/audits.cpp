@@ -97,20 +97,23 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
       // High-order steppers reach the round-off floor already at the case's dt; their sweep
       // starts from a coarser step, doubled (at most 5 times) while the error stays below 1e4
       // floors and grows by 2^p per doubling, so that the finer levels still resolve the order.
+      // One run of this stepper on this case: errors only, against the precomputed reference.
+      const auto run_at = [&](double dt, const integrators::StepperOptions& options) {
+        RunSettings rs;
+        rs.integrator = s.name;
+        rs.options = options;
+        rs.record_trace = false;
+        rs.record_energy = false;
+        rs.expected = expected;
+        rs.dt_s = dt;
+        return run_analytic(c, rs);
+      };
       double dt0 = config.time.dt_s;
       if (!traits.adaptive && c.smooth) {
+        CaseRun r = run_at(dt0, s.options);
         for (int grow = 0; grow < 5; ++grow) {
-          RunSettings probe;
-          probe.integrator = s.name;
-          probe.options = s.options;
-          probe.record_trace = false;
-          probe.record_energy = false;
-          probe.expected = expected;
-          probe.dt_s = dt0;
-          const CaseRun r = run_analytic(c, probe);
           if (r.failed || !std::isfinite(r.error) || r.error >= 1e4 * floor) break;
-          probe.dt_s = 2.0 * dt0;
-          const CaseRun coarser = run_analytic(c, probe);
+          CaseRun coarser = run_at(2.0 * dt0, s.options);
           // Double only while the step stays in the asymptotic range: the error must grow by
           // 2^p ± half an order, else the coarser step is pre-asymptotic or unstable.
           const double ratio = coarser.error / r.error;
@@ -120,29 +123,25 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
             break;
           }
           dt0 *= 2.0;
+          r = std::move(coarser);
         }
       }
       for (int level = 0; level < 4; ++level) {
-        RunSettings rs;
-        rs.integrator = s.name;
-        rs.options = s.options;
-        rs.record_trace = false;
-        rs.record_energy = false;
-        rs.expected = expected;
+        integrators::StepperOptions options = s.options;
+        double dt = dt0 / std::pow(2.0, level);
         if (traits.adaptive) {
           const double tol = std::pow(10.0, -4.0 - 2.0 * level);
           std::ostringstream t;
           t << std::setprecision(17) << tol;
-          rs.options["rtol"] = t.str();
-          rs.dt_s = config.time.dt_s;
+          options["rtol"] = t.str();
+          dt = config.time.dt_s;
           row.tolerances.push_back(tol);
           steps.push_back(tol);
         } else {
-          rs.dt_s = dt0 / std::pow(2.0, level);
-          steps.push_back(rs.dt_s);
+          steps.push_back(dt);
         }
-        row.dts.push_back(rs.dt_s);
-        const CaseRun r = run_analytic(c, rs);
+        row.dts.push_back(dt);
+        const CaseRun r = run_at(dt, options);
         row.errors.push_back(r.failed ? std::numeric_limits<double>::infinity() : r.error);
         if (r.failed) row.note = "run failed at level " + std::to_string(level) + ": " + r.failure;
       }
