@@ -98,10 +98,10 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
       // starts from a coarser step, doubled (at most 5 times) while the error stays below 1e4
       // floors and grows by 2^p per doubling, so that the finer levels still resolve the order.
       // One run of this stepper on this case: errors only, against the precomputed reference.
-      const auto run_at = [&](double dt, const integrators::StepperOptions& options) {
+      const auto run_at = [&](double dt, const integrators::StepperOptions& stepper_options) {
         RunSettings rs;
         rs.integrator = s.name;
-        rs.options = options;
+        rs.options = stepper_options;
         rs.record_trace = false;
         rs.record_energy = false;
         rs.expected = expected;
@@ -127,13 +127,13 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
         }
       }
       for (int level = 0; level < 4; ++level) {
-        integrators::StepperOptions options = s.options;
+        integrators::StepperOptions level_options = s.options;
         double dt = dt0 / std::pow(2.0, level);
         if (traits.adaptive) {
           const double tol = std::pow(10.0, -4.0 - 2.0 * level);
           std::ostringstream t;
           t << std::setprecision(17) << tol;
-          options["rtol"] = t.str();
+          level_options["rtol"] = t.str();
           dt = config.time.dt_s;
           row.tolerances.push_back(tol);
           steps.push_back(tol);
@@ -141,7 +141,7 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
           steps.push_back(dt);
         }
         row.dts.push_back(dt);
-        const CaseRun r = run_at(dt, options);
+        const CaseRun r = run_at(dt, level_options);
         row.errors.push_back(r.failed ? std::numeric_limits<double>::infinity() : r.error);
         if (r.failed) row.note = "run failed at level " + std::to_string(level) + ": " + r.failure;
       }
