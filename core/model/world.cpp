@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "contact/stiffness.hpp"
 #include "core/geom/quaternion.hpp"
@@ -260,6 +261,24 @@ void World::restore_contacts(const std::vector<BondContact>& bonds,
     it->from_bond = m.from_bond;
     it->touching = true;
   }
+}
+
+CollisionContact& World::ensure_candidate(int i, int j) {
+  if (i < 0 || j >= size() || i >= j) {
+    throw std::invalid_argument("ensure_candidate: pair (" + std::to_string(i) + ", " +
+                                std::to_string(j) + ") is not a pair of elements i < j");
+  }
+  const auto key = std::make_pair(i, j);
+  auto it = std::lower_bound(collisions_.begin(), collisions_.end(), key,
+                             [](const CollisionContact& c, const std::pair<int, int>& k) {
+                               return std::make_pair(c.i, c.j) < k;
+                             });
+  if (it != collisions_.end() && it->i == i && it->j == j) return *it;
+  CollisionContact c;
+  c.i = i;
+  c.j = j;
+  c.spec = collision_spec(i, j);
+  return *collisions_.insert(it, c);
 }
 
 bool World::candidates_stale(double t, const Vector& y) const {

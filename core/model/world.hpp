@@ -147,6 +147,10 @@ class World {
   void restore_contacts(const std::vector<BondContact>& bonds,
                         const std::vector<CollisionContact>& memory, double damage_loss_J, double t,
                         const Vector& y);
+  /// The candidate of pair (i, j), i < j, inserted in order (fresh state) if it is not one yet.
+  /// Every topology change that makes a pair collide-able (a bond failing in any mode) goes
+  /// through here, so a pair is a candidate from the step its bond fails, overlapping or not.
+  CollisionContact& ensure_candidate(int i, int j);
   /// True once some element may have moved far enough to meet a pair that is not a candidate.
   bool candidates_stale(double t, const Vector& y) const;
   /// The broad-phase skin, m.

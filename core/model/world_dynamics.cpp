@@ -325,10 +325,13 @@ StepReport WorldDynamics::after_step(double t, Vector& y, double dt, bool normal
   }
 
   // Bonds: durability (eq 27) and failure, with the bond -> collision transition (eq 32-35).
+  // A failed bond's pair becomes a collision candidate at once, whatever the failure mode and
+  // whether or not the two overlap now: a pair that separates in tension and meets again later
+  // must collide (the candidate refresh alone would miss it until the skin is used up).
   struct Pending {
     int i, j;
     contact::CollisionState state;
-    bool from_bond;
+    bool overlapping;
   };
   std::vector<Pending> pending;
   std::vector<BondContact>& bonds = world_.bonds();
@@ -375,6 +378,8 @@ StepReport WorldDynamics::after_step(double t, Vector& y, double dt, bool normal
       }
       w_after = contact::collision_energy(cspec, state, cr.area_m2);
       pending.push_back({b.i, b.j, state, true});
+    } else {
+      pending.push_back({b.i, b.j, {}, false});
     }
     world_.add_damage_loss(r.energy_J - w_after);
     world_.events().push_back({t, b.i, b.j, d.mode, became_collision});
@@ -383,18 +388,15 @@ StepReport WorldDynamics::after_step(double t, Vector& y, double dt, bool normal
   }
   bonds.resize(kept);
 
-  if (!pending.empty() || world_.candidates_stale(t, y)) {
-    world_.refresh_candidates(t, y);
-    for (const Pending& pd : pending) {
-      for (CollisionContact& c : world_.collisions()) {
-        if (c.i == pd.i && c.j == pd.j) {
-          c.state = pd.state;
-          c.has_memory = true;
-          c.from_bond = pd.from_bond;
-          c.touching = true;
-        }
-      }
-    }
+  if (world_.candidates_stale(t, y)) world_.refresh_candidates(t, y);
+  for (const Pending& pd : pending) {
+    CollisionContact& c = world_.ensure_candidate(pd.i, pd.j);
+    // An overlapping pair starts with the transition's memory (eq 32-35); a separated one starts
+    // fresh, D_c = 1 and A_o = 0, as any pair that meets for the first time.
+    c.state = pd.state;
+    c.has_memory = pd.overlapping;
+    c.from_bond = pd.overlapping;
+    c.touching = pd.overlapping;
   }
   return report;
 }
