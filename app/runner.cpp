@@ -2,11 +2,13 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -21,24 +23,38 @@ namespace {
 
 std::atomic<bool> g_interrupted{false};
 
-extern "C" void on_sigint(int) {
+extern "C" void on_stop_signal(int) {
   g_interrupted.store(true);
 }
 
-// Installs a SIGINT handler for the duration of a run, so Ctrl-C ends the run cleanly with the
-// state at that step saved.
+// For the duration of a run: SIGINT (Ctrl-C), SIGTERM (kill, a batch system's time limit) and
+// SIGHUP end the run cleanly at the end of the current step, with the state at that step saved.
+// SIGXFSZ (a file-size limit) is ignored, so that hitting the limit is a failed write that the
+// writer reports like a full disk, instead of killing the process half-way through a frame.
 class InterruptGuard {
  public:
   InterruptGuard() {
     g_interrupted.store(false);
-    previous_ = std::signal(SIGINT, on_sigint);
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    for (std::size_t k = 0; k < kStop.size(); ++k) sigaction(kStop[k], &sa, &previous_[k]);
+    struct sigaction ignore {};
+    ignore.sa_handler = SIG_IGN;
+    sigemptyset(&ignore.sa_mask);
+    sigaction(SIGXFSZ, &ignore, &previous_xfsz_);
   }
-  ~InterruptGuard() { std::signal(SIGINT, previous_); }
+  ~InterruptGuard() {
+    for (std::size_t k = 0; k < kStop.size(); ++k) sigaction(kStop[k], &previous_[k], nullptr);
+    sigaction(SIGXFSZ, &previous_xfsz_, nullptr);
+  }
   InterruptGuard(const InterruptGuard&) = delete;
   InterruptGuard& operator=(const InterruptGuard&) = delete;
 
  private:
-  void (*previous_)(int);
+  static constexpr std::array<int, 3> kStop = {SIGINT, SIGTERM, SIGHUP};
+  std::array<struct sigaction, 3> previous_{};
+  struct sigaction previous_xfsz_ {};
 };
 
 class Progress {
@@ -162,6 +178,8 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
   if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError("dt must be a finite number > 0 s");
   if (!(config.time.t_end_s > 0.0)) throw InputError("t_end must be a finite number > 0 s");
 
+  // Signals are handled from before the output file exists (see InterruptGuard).
+  InterruptGuard guard;
   // Everything that can be refused is checked before the output file is created.
   model::World world(cases::make_world_spec(config));
   std::unique_ptr<integrators::Stepper> stepper =
@@ -191,11 +209,30 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
                        std::to_string(r.y.size()) + " values, the case needs " +
                        std::to_string(y.size()) + ")");
     }
-    world.restore_contacts(r.bonds, r.memory, r.damage_loss_J, r.t_s, r.y);
+    // Within rounding of t_end there is nothing left to run (the driver's own slack).
+    if (config.time.t_end_s - r.t_s <= 1e-9 * dt) {
+      std::ostringstream msg;
+      msg << options.restart->string() << ": frame " << r.frame << " is at t = " << r.t_s
+          << " s, and the run ends at t_end = " << config.time.t_end_s
+          << " s; nothing to continue (give a later --t-end, or an earlier --frame)";
+      throw InputError(msg.str());
+    }
+    try {
+      world.restore_contacts(r.bonds, r.memory, r.damage_loss_J, r.t_s, r.y);
+      stepper->restore_state(r.stepper_state);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(options.restart->string() + ": frame " + std::to_string(r.frame) +
+                       ": restart data that this case cannot take: " + e.what());
+    }
+    if (!stepper->restored_state_fits(y.size())) {
+      throw InputError(options.restart->string() + ": /restart/stepper of frame " +
+                       std::to_string(r.frame) + " holds history for another state size than " +
+                       std::to_string(y.size()) + " (this case with " + stepper->name().data() +
+                       ")");
+    }
     y = r.y;
     t0 = r.t_s;
     step0 = r.step;
-    stepper->restore_state(r.stepper_state);
     const model::EnergySeries es = model::read_energy(*options.restart);
     if (es.rows.empty()) throw InputError(options.restart->string() + ": no energy rows");
     e0 = es.rows.front()[4];  // total_J at t = 0
@@ -214,15 +251,23 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
   }
   summary.initial = dyn.energies(t0, y);
 
-  InterruptGuard guard;
   Progress progress(options.progress, t0, config.time.t_end_s);
   progress.set_first(step0);
   Recorder rec(dyn, *stepper, writer.get(), config.output.interval_s,
                config.output.energy_interval_s, dt, e0, progress, summary);
   rec.set_hook(options.on_step);
   if (!options.restart) {
-    rec.record_energy(0, 0.0, y);
-    if (writer) writer->write_frame(0, 0.0, y, dyn, stepper->save_state());
+    try {
+      rec.record_energy(0, 0.0, y);
+      if (writer) writer->write_frame(0, 0.0, y, dyn, stepper->save_state());
+    } catch (const RunFault&) {
+      // Not even the first frame is complete: the file holds nothing to restart from or to
+      // read, and would only block the next run from the same output name.
+      writer.reset();
+      std::error_code ec;
+      std::filesystem::remove(summary.output, ec);
+      throw;
+    }
   }
   if (options.on_step) options.on_step(dyn, t0, y);
   rec.start_at(t0);
@@ -234,7 +279,8 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
   } catch (const RunFault&) {
     // y holds the last good state; save it so the file shows where the run stopped.
     progress.finish();
-    if (writer && rec.last_step_ > rec.last_frame_step_ && rec.last_step_ >= 0) {
+    if (writer && !writer->broken() && rec.last_step_ > rec.last_frame_step_ &&
+        rec.last_step_ >= 0) {
       writer->write_frame(rec.last_step_, rec.last_t_, y, dyn, stepper->save_state());
     }
     throw;

@@ -44,6 +44,9 @@ constexpr int kMaxNewtonIterations = 10;
 // and collision damping), so a few directions suffice; ARKODE's default (5) leaves little room
 // for the coupled case.
 constexpr int kKrylovDimension = 10;
+// Largest step growth per step in the adaptive mode: ARKODE's default for every step after the
+// first (SUNDIALS 6.4 ERKStepSetMaxGrowth).
+constexpr double kMaxStepGrowth = 20.0;
 
 // Absolute floor of the energy channels (accumulated work, J). Budgets of real cases are large
 // (a pair of 1 km hexagons drifting apart at 1 cm/s holds 1e5 J), so 1 J is below 1e-5 of any
@@ -313,9 +316,9 @@ class ArkodeStepper final : public Stepper {
   // needs a shorter step.
   void reset() override {}
 
-  // Fixed-step modes carry nothing beyond y. The adaptive mode saves its step-size proposal;
-  // ARKODE's error-controller history (the last two error estimates) is not restored, so an
-  // adaptive restart continues with the same next step but is not bitwise identical after it.
+  // Fixed-step modes carry nothing beyond y. The adaptive mode's whole state is its step-size
+  // proposal: every step starts ARKODE from it with an empty controller history (see step()),
+  // so a restart from the proposal continues bit for bit.
   std::vector<double> save_state() const override {
     if (config_.mode != Mode::erk_adaptive) return {};
     return {next_step_s_};
@@ -334,7 +337,6 @@ class ArkodeStepper final : public Stepper {
                                   ": restart state must be one finite step size >= 0");
     }
     next_step_s_ = state[0];
-    fresh_ = true;  // the next step passes the proposal to ARKODE explicitly
   }
 
  private:
@@ -354,7 +356,6 @@ class ArkodeStepper final : public Stepper {
   MemoryPtr memory_{nullptr, &free_erk};
   model::StateLayout layout_;
   bool ready_ = false;        ///< memory_ is fully set up for layout_
-  bool fresh_ = true;         ///< memory created (or state restored) since the last step
   double next_step_s_ = 0.0;  ///< adaptive: ARKODE's proposal for the next step (0: estimate)
 };
 
@@ -447,9 +448,14 @@ void ArkodeStepper::ensure_memory(const model::StateLayout& layout, double t) {
   // adaptive step is cut to the stop time), where a linear interpolant is exact to rounding; a
   // higher degree would cost right-hand-side evaluations at every step.
   check(module_.set_interpolant_degree(mem, 1), "SetInterpolantDegree");
+  if (config_.mode == Mode::erk_adaptive) {
+    // The first step of an ARKODE memory may grow 10^4-fold; every step here is such a first
+    // step after its Reset, and should grow no more than any other (ARKODE's default, 20).
+    check(ERKStepSetMaxFirstGrowth(mem, kMaxStepGrowth), "ERKStepSetMaxFirstGrowth");
+    check(ERKStepSetMaxGrowth(mem, kMaxStepGrowth), "ERKStepSetMaxGrowth");
+  }
   layout_ = layout;
   ready_ = true;
-  fresh_ = true;
 }
 
 StepResult ArkodeStepper::step(Dynamics& dynamics, Vector& y, double t, double dt) {
@@ -480,7 +486,11 @@ StepResult ArkodeStepper::step(Dynamics& dynamics, Vector& y, double t, double d
   const bool fixed = config_.mode != Mode::erk_adaptive;
   if (fixed) {
     check(module_.set_fixed_step(mem, dt), "SetFixedStep");
-  } else if (fresh_ && next_step_s_ > 0.0) {
+  } else {
+    // Every adaptive step starts from the proposal with the controller history cleared (ARKODE's
+    // SetInitStep clears it; 0 lets ARKODE estimate the first step). The step is then a
+    // function of (t, y, proposal) alone, which is what a restart restores; the history would
+    // carry error estimates of a right-hand side that after_step may have changed anyway.
     check(module_.set_init_step(mem, next_step_s_), "SetInitStep");
   }
   // An adaptive step is bounded by the driver's dt through a stop time. A fixed step needs none:
@@ -500,7 +510,6 @@ StepResult ArkodeStepper::step(Dynamics& dynamics, Vector& y, double t, double d
                              "fixed-step mode (" + flag_name(module_, flag) + ")");
   }
   y = Eigen::Map<const Vector>(N_VGetArrayPointer(y_nv_.get()), y.size());
-  fresh_ = false;
   if (!fixed) {
     sunrealtype h_next = 0.0;
     check(module_.get_current_step(mem, &h_next), "GetCurrentStep");

@@ -1,5 +1,7 @@
 #include "integrators/explicit.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -112,7 +114,18 @@ std::vector<double> AdamsBashforth::save_state() const {
 
 void AdamsBashforth::restore_state(std::span<const double> s) {
   if (s.size() < 2) throw std::invalid_argument(name_ + ": restart state too short");
+  // [count, h, count vectors of equal length]: at most the two past derivatives AB3 keeps.
+  if (!(s[0] == 0.0 || s[0] == 1.0 || s[0] == 2.0) || !std::isfinite(s[1]) || s[1] < 0.0) {
+    throw std::invalid_argument(name_ + ": restart state starts with " + std::to_string(s[0]) +
+                                ", " + std::to_string(s[1]) +
+                                "; allowed: a history count 0 to 2 and a finite step >= 0");
+  }
   const auto n = static_cast<std::size_t>(s[0]);
+  if (n == 0 ? s.size() != 2 : (s.size() - 2) % n != 0 || s.size() == 2) {
+    throw std::invalid_argument(name_ + ": restart state of " + std::to_string(s.size()) +
+                                " values does not hold " + std::to_string(n) +
+                                " history vectors of equal length");
+  }
   h_ = s[1];
   history_.clear();
   if (n == 0) return;
@@ -121,6 +134,11 @@ void AdamsBashforth::restore_state(std::span<const double> s) {
     history_.push_back(
         Eigen::Map<const Vector>(s.data() + 2 + k * len, static_cast<Eigen::Index>(len)));
   }
+}
+
+bool AdamsBashforth::restored_state_fits(Eigen::Index state_size) const {
+  return std::all_of(history_.begin(), history_.end(),
+                     [&](const Vector& f) { return f.size() == state_size; });
 }
 
 // ---- Butcher tableaus and explicit RK ---------------------------------------------------------

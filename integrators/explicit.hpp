@@ -52,6 +52,7 @@ class AdamsBashforth final : public Stepper {
   void reset() override { history_.clear(); }
   std::vector<double> save_state() const override;
   void restore_state(std::span<const double> state) override;
+  bool restored_state_fits(Eigen::Index state_size) const override;
 
  private:
   int order_;

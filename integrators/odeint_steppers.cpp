@@ -101,7 +101,13 @@ class OdeintDopri5 final : public Stepper {
                    " s (step size fell to " + std::to_string(h) + " s)");
   }
   std::vector<double> save_state() const override { return {proposal_}; }
-  void restore_state(std::span<const double> s) override { proposal_ = s.empty() ? 0.0 : s[0]; }
+  void restore_state(std::span<const double> s) override {
+    if (s.size() > 1 || (s.size() == 1 && !(std::isfinite(s[0]) && s[0] >= 0.0))) {
+      throw std::invalid_argument(std::string(name()) +
+                                  ": restart state must be empty or one finite step size >= 0");
+    }
+    proposal_ = s.empty() ? 0.0 : s[0];
+  }
 
  private:
   odeint::controlled_runge_kutta<Dopri5> controlled_;

@@ -44,8 +44,11 @@ class Stepper {
   /// Forget multistep history (start-up again on the next step).
   virtual void reset() {}
   /// Internal state needed for a bitwise restart (history, step-size proposal), and its restore.
+  /// restore_state throws std::invalid_argument for anything save_state could not have written.
   virtual std::vector<double> save_state() const { return {}; }
   virtual void restore_state(std::span<const double> /*state*/) {}
+  /// Whether the restored state belongs to an ODE of this size (history vectors of that length).
+  virtual bool restored_state_fits(Eigen::Index /*state_size*/) const { return true; }
 };
 
 }  // namespace qusi::integrators

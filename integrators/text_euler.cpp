@@ -47,11 +47,21 @@ std::vector<double> TextEuler::save_state() const {
 
 void TextEuler::restore_state(std::span<const double> s) {
   if (s.empty()) throw std::invalid_argument("text-euler: empty restart state");
+  if (!(s[0] == 0.0 || s[0] == 1.0) || (s[0] == 0.0 && s.size() != 1) ||
+      (s[0] == 1.0 && s.size() < 2)) {
+    throw std::invalid_argument("text-euler: restart state of " + std::to_string(s.size()) +
+                                " values starting with " + std::to_string(s[0]) +
+                                "; allowed: 0 alone, or 1 and the Coriolis history");
+  }
   has_history_ = s[0] != 0.0;
   if (has_history_) {
     f_coriolis_prev_ =
         Eigen::Map<const Vector>(s.data() + 1, static_cast<Eigen::Index>(s.size() - 1));
   }
+}
+
+bool TextEuler::restored_state_fits(Eigen::Index state_size) const {
+  return !has_history_ || f_coriolis_prev_.size() == state_size;
 }
 
 }  // namespace qusi::integrators

@@ -16,6 +16,7 @@ class TextEuler final : public Stepper {
   void reset() override { has_history_ = false; }
   std::vector<double> save_state() const override;
   void restore_state(std::span<const double> state) override;
+  bool restored_state_fits(Eigen::Index state_size) const override;
 
  private:
   Vector f_main_, f_coriolis_, f_coriolis_prev_;

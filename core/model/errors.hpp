@@ -22,4 +22,11 @@ class RunFault : public std::runtime_error {
   explicit RunFault(const std::string& what) : std::runtime_error(what) {}
 };
 
+/// The storage refused a write: a full disk, a quota or a file-size limit. Not the user's input,
+/// so it ends a run like a fault (exit code 3), naming the file and the system's reason.
+class StorageError : public RunFault {
+ public:
+  explicit StorageError(const std::string& what) : RunFault(what) {}
+};
+
 }  // namespace qusi

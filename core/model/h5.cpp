@@ -6,7 +6,10 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <array>
+#include <cerrno>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 #include <system_error>
 #include <type_traits>
@@ -23,7 +26,14 @@ namespace {
 
 // HDF5 prints its error stack to stderr by default; the library never prints. The setting is
 // per thread in a thread-safe HDF5 build (Debian's is), so every entry point makes sure of it.
+//
+// HDF5 also closes every open file from an atexit handler. After a write has failed (a full
+// disk) that handler crashes libhdf5 1.10.8 (H5F__close_cb, on a file whose close could not
+// flush), turning a clean "disk full" exit into SIGSEGV. Every file here is closed by its RAII
+// handle, so the handler has nothing to do and is switched off, before the first HDF5 call.
 void silence_hdf5() noexcept {
+  static const bool no_atexit = H5dont_atexit() >= 0;
+  (void)no_atexit;
   thread_local bool silenced = false;
   if (!silenced) {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -67,9 +77,23 @@ std::string describe(const Where& w) {
   return s;
 }
 
+// The system error behind a failed write, when it is one of "the storage is full": HDF5's sec2
+// driver puts "errno = N" into its error stack.
+const char* storage_full_reason(const std::string& stack) {
+  for (const int code : {ENOSPC, EDQUOT, EFBIG}) {
+    if (stack.find("errno = " + std::to_string(code) + ",") != std::string::npos) {
+      return std::strerror(code);
+    }
+  }
+  return nullptr;
+}
+
 [[noreturn]] void fail(const Where& w, const std::string& what) {
   std::string msg = describe(w) + ": " + what;
   const std::string stack = take_error_stack();
+  if (const char* full = storage_full_reason(stack)) {
+    throw StorageError(msg + ": " + full);
+  }
   if (!stack.empty()) {
     msg += " (HDF5: " + stack + ")";
   }
@@ -419,13 +443,14 @@ void Object::write_attribute(std::string_view name, std::string_view value) {
   silence_hdf5();
   const Where w{file_, path_, name};
   const Handle type(check(H5Tcopy(H5T_C_S1), w, "cannot create a string type"));
-  check(H5Tset_size(type.get(), H5T_VARIABLE), w, "cannot create a string type");
+  // Fixed length, one byte more than the text for the terminating NUL (see h5.hpp).
+  check(H5Tset_size(type.get(), value.size() + 1), w, "cannot create a string type");
+  check(H5Tset_strpad(type.get(), H5T_STR_NULLTERM), w, "cannot create a string type");
   check(H5Tset_cset(type.get(), H5T_CSET_UTF8), w, "cannot create a string type");
   const Handle space(check(H5Screate(H5S_SCALAR), w, "cannot create a dataspace"));
   const Handle attr = create_attribute(id_.get(), name, type.get(), space.get(), w);
   const std::string text(value);
-  const char* ptr = text.c_str();
-  check(H5Awrite(attr.get(), type.get(), &ptr), w, "cannot write the attribute");
+  check(H5Awrite(attr.get(), type.get(), text.c_str()), w, "cannot write the attribute");
 }
 
 void Object::write_attribute(std::string_view name, std::span<const double> values) {
@@ -792,7 +817,22 @@ Dataset Group::create_extensible(std::string_view path, DType type, const Shape&
 
 // ---- File -------------------------------------------------------------------------------------
 
-File File::create(const std::filesystem::path& file, Overwrite overwrite) {
+namespace {
+
+// File access properties: the 1.10 format for SWMR files (required to create, open and append to
+// them in SWMR mode), the library's defaults otherwise.
+Handle access_plist(Format format, const Where& w) {
+  Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), w, "cannot create a property list"));
+  if (format == Format::swmr) {
+    check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), w,
+          "cannot select the 1.10 file format");
+  }
+  return fapl;
+}
+
+}  // namespace
+
+File File::create(const std::filesystem::path& file, Overwrite overwrite, Format format) {
   silence_hdf5();
   const std::string name = file.string();
   const std::string root = "/";
@@ -803,34 +843,88 @@ File File::create(const std::filesystem::path& file, Overwrite overwrite) {
   }
   // EXCL also guards against a file that appeared since the check above.
   const unsigned flags = overwrite == Overwrite::yes ? H5F_ACC_TRUNC : H5F_ACC_EXCL;
-  Handle id(
-      check(H5Fcreate(name.c_str(), flags, H5P_DEFAULT, H5P_DEFAULT), w, "cannot create the file"));
-  return File(std::move(id), name, false);
+  const bool existed = std::filesystem::exists(file, ec);
+  const Handle fapl = access_plist(format, w);
+  const hid_t id = H5Fcreate(name.c_str(), flags, H5P_DEFAULT, fapl.get());
+  if (id < 0) {
+    // A create that failed half-way (no space for the superblock) leaves an empty file behind;
+    // it is ours only if nothing was there before.
+    if (!existed) {
+      std::filesystem::remove(file, ec);
+    }
+    fail(w, "cannot create the file");
+  }
+  return File(Handle(id), name, false);
 }
 
 namespace {
-Handle open_file(const std::filesystem::path& file, unsigned flags) {
-  silence_hdf5();
-  const std::string name = file.string();
-  const std::string root = "/";
-  const Where w{name, root};
+
+void check_openable(const std::filesystem::path& file, const Where& w) {
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) {
     fail(w, "no such file");
   }
-  if (H5Fis_hdf5(name.c_str()) <= 0) {
+  if (H5Fis_hdf5(file.string().c_str()) <= 0) {
+    H5Eclear2(H5E_DEFAULT);
     fail(w, "not an HDF5 file");
   }
-  return Handle(check(H5Fopen(name.c_str(), flags, H5P_DEFAULT), w, "cannot open the file"));
 }
+
 }  // namespace
 
 File File::open_read_only(const std::filesystem::path& file) {
-  return File(open_file(file, H5F_ACC_RDONLY), file.string(), true);
+  silence_hdf5();
+  const std::string name = file.string();
+  const std::string root = "/";
+  const Where w{name, root};
+  check_openable(file, w);
+  hid_t id = H5Fopen(name.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (id < 0) {
+    // Flags of a SWMR writer (running, or killed): read as a SWMR reader instead. Keep the
+    // first error: it is the one that explains a file that is not a SWMR file at all.
+    std::string first = take_error_stack();
+    const Handle fapl = access_plist(Format::swmr, w);
+    id = H5Fopen(name.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl.get());
+    if (id < 0) {
+      H5Eclear2(H5E_DEFAULT);
+      throw InputError(describe(w) + ": cannot open the file (HDF5: " + first + ")");
+    }
+  }
+  return File(Handle(id), name, true);
 }
 
-File File::open_read_write(const std::filesystem::path& file) {
-  return File(open_file(file, H5F_ACC_RDWR), file.string(), false);
+File File::open_read_write(const std::filesystem::path& file, bool clear_status_flags) {
+  silence_hdf5();
+  const std::string name = file.string();
+  const std::string root = "/";
+  const Where w{name, root};
+  check_openable(file, w);
+  const Handle fapl = access_plist(Format::swmr, w);
+  if (clear_status_flags) {
+    // The file-access property h5clear sets (HDF5 1.10's H5F_ACS_CLEAR_STATUS_FLAGS_NAME).
+    hbool_t clear = 1;
+    check(H5Pset(fapl.get(), "clear_status_flags", &clear), w,
+          "cannot ask HDF5 to clear the file's status flags");
+  }
+  Handle id(check(H5Fopen(name.c_str(), H5F_ACC_RDWR, fapl.get()), w, "cannot open the file"));
+  return File(std::move(id), name, false);
+}
+
+File File::open_swmr_append(const std::filesystem::path& file) {
+  silence_hdf5();
+  const std::string name = file.string();
+  const std::string root = "/";
+  const Where w{name, root};
+  check_openable(file, w);
+  const Handle fapl = access_plist(Format::swmr, w);
+  Handle id(check(H5Fopen(name.c_str(), H5F_ACC_RDWR | H5F_ACC_SWMR_WRITE, fapl.get()), w,
+                  "cannot open the file for SWMR appending"));
+  return File(std::move(id), name, false);
+}
+
+void File::start_swmr_write() {
+  silence_hdf5();
+  check(H5Fstart_swmr_write(id_.get()), Where{file_, path_}, "cannot start SWMR writing");
 }
 
 void File::flush() {
@@ -846,6 +940,52 @@ void File::close() {
   // H5Fclose releases this handle's reference itself, so the handle must forget the id.
   const hid_t id = id_.release();
   check(H5Fclose(id), Where{file_, path_}, "cannot close");
+}
+
+bool pad_truncated_file(const std::filesystem::path& file) {
+  const std::string name = file.string();
+  std::ifstream in(file, std::ios::binary);
+  if (!in) {
+    throw InputError("HDF5 file '" + name + "': cannot open it to check its length");
+  }
+  // Superblock versions 2 and 3 at offset 0 (this project's files have no user block):
+  // signature (8 bytes), version, offset size, length size, flags, then base address,
+  // extension address, end-of-file address and root object address (offset size each).
+  std::array<unsigned char, 48> sb{};
+  in.read(reinterpret_cast<char*>(sb.data()), static_cast<std::streamsize>(sb.size()));
+  static constexpr unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  if (in.gcount() < 48 || std::memcmp(sb.data(), kSignature, 8) != 0 || sb[8] < 2 || sb[8] > 3 ||
+      sb[9] != 8) {
+    return false;
+  }
+  const auto u64 = [&](std::size_t at) {
+    std::uint64_t v = 0;
+    for (int b = 7; b >= 0; --b) v = (v << 8) | sb[at + static_cast<std::size_t>(b)];
+    return v;
+  };
+  const std::uint64_t base = u64(12), stored_eof = u64(28);
+  in.close();
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(file, ec);
+  if (ec || base != 0 || stored_eof <= size) {
+    return false;
+  }
+  std::filesystem::resize_file(file, stored_eof, ec);
+  if (ec) {
+    throw StorageError("HDF5 file '" + name + "': cannot extend it from " + std::to_string(size) +
+                       " to the " + std::to_string(stored_eof) +
+                       " bytes its superblock records: " + ec.message());
+  }
+  return true;
+}
+
+void File::close_quietly() noexcept {
+  if (!id_.valid()) {
+    return;
+  }
+  const hid_t id = id_.release();
+  H5Fclose(id);
+  H5Eclear2(H5E_DEFAULT);
 }
 
 }  // namespace qusi::model::h5

@@ -53,6 +53,13 @@ enum class DType : std::uint8_t { f64, i64, u8 };
 /// Whether File::create may replace an existing file.
 enum class Overwrite : bool { no = false, yes = true };
 
+/// On-disk format of a new file. `compatible` is the oldest format that holds the data (readable
+/// by every HDF5 1.8+ tool). `swmr` is the 1.10 format (superblock 3, extensible-array chunk
+/// indices, checksummed metadata) that single-writer/multiple-reader mode needs: with it a
+/// writer orders its metadata flushes so that the bytes on disk are a consistent file at every
+/// instant, which is what lets a run's output survive SIGKILL and be read while it grows.
+enum class Format : std::uint8_t { compatible, swmr };
+
 /// A reference-counted HDF5 identifier; closes (decrements) on destruction.
 class Handle {
  public:
@@ -85,8 +92,16 @@ class Object {
 
   bool has_attribute(std::string_view name) const;
 
+  /// Forget this handle without closing it, so that HDF5 writes nothing more to the file: after
+  /// a failed write (a full disk), closing would flush metadata that may point at the data whose
+  /// write failed. The file on disk stays as the last successful write left it (with SWMR
+  /// ordering, a consistent file); the process must not reopen it.
+  void abandon() noexcept { id_.release(); }
+
   /// Write an attribute, replacing any attribute of the same name (whatever its type).
-  /// Strings are stored as variable-length UTF-8 (h5py reads them as str).
+  /// Strings are stored as fixed-length, NUL-terminated UTF-8 (netCDF reads them as text
+  /// attributes, h5py as bytes): a corrupt variable-length string sends libhdf5 1.10 into its
+  /// global heap, where it can crash, while a fixed-length one is plain bytes.
   void write_attribute(std::string_view name, double value);
   void write_attribute(std::string_view name, std::int64_t value);
   void write_attribute(std::string_view name, int value) {
@@ -208,6 +223,14 @@ class Group : public Object {
   Dataset write_impl(std::string_view path, std::span<const T> values, const Shape& shape);
 };
 
+/// Make a file whose last writes failed for lack of space openable again: HDF5 refuses a file
+/// shorter than the end-of-allocation address its superblock records ("truncated file"), and a
+/// writer that ran out of space leaves exactly that. The file is extended to that address with
+/// zeros (a sparse extension, which needs no free blocks), space that no complete object refers
+/// to. Only for superblock versions 2 and 3 (the SWMR format); other files are left alone.
+/// Returns whether the file was extended.
+bool pad_truncated_file(const std::filesystem::path& file);
+
 /// An open HDF5 file; as a Group it is the root group "/".
 class File : public Group {
  public:
@@ -215,15 +238,29 @@ class File : public Group {
 
   /// Create a new file for reading and writing. An existing file is refused (the message names
   /// it) unless overwrite is Overwrite::yes, which truncates it.
-  static File create(const std::filesystem::path& file, Overwrite overwrite = Overwrite::no);
+  static File create(const std::filesystem::path& file, Overwrite overwrite = Overwrite::no,
+                     Format format = Format::compatible);
+  /// Open for reading. A file whose writer is still running in SWMR mode, or died in it, carries
+  /// "open for write" flags in its superblock that refuse a plain open; it is then opened as a
+  /// SWMR reader, which sees every object as of the writer's last flush.
   static File open_read_only(const std::filesystem::path& file);
-  static File open_read_write(const std::filesystem::path& file);
+  /// Open for writing. clear_status_flags: accept (and clear) the "open for write" flags left by
+  /// a writer that died, as h5clear does; only for a private copy no other process writes.
+  static File open_read_write(const std::filesystem::path& file, bool clear_status_flags = false);
+  /// Open a Format::swmr file for appending in SWMR mode (no object can be created or deleted).
+  static File open_swmr_append(const std::filesystem::path& file);
 
   bool read_only() const noexcept { return read_only_; }
-  /// Write everything buffered to disk, so that the file opens correctly if the process dies.
+  /// Switch a file created with Format::swmr to SWMR writing: from here on objects can only be
+  /// appended to, and every flush leaves a file that readers (and a crash) see consistent.
+  void start_swmr_write();
+  /// Write everything buffered to disk. In SWMR mode the file on disk is consistent at every
+  /// instant; otherwise only after a flush returns (a crash during one can corrupt the file).
   void flush();
   /// Close this handle, reporting any error (the destructor closes silently). Idempotent.
   void close();
+  /// Close this handle and ignore errors (cleaning up after a failure that is being reported).
+  void close_quietly() noexcept;
 
  private:
   File(Handle id, std::string file, bool read_only)

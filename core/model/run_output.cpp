@@ -1,7 +1,10 @@
 #include "core/model/run_output.hpp"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "core/geom/quaternion.hpp"
@@ -15,34 +18,196 @@ namespace qusi::model {
 namespace {
 
 constexpr const char* kFormat = "qusi-run";
-constexpr std::int64_t kFormatVersion = 1;
+// 1: the first layout. 2: SWMR-written (HDF5 1.10 format) with frames/complete, the commit
+// record of each frame, and fixed-length string attributes.
+constexpr std::int64_t kFormatVersion = 2;
 
 const char* equations_name(Equations e) {
   return e == Equations::paper ? "paper" : "rigid";
 }
 
-// Rows in ragged per-frame series: the end of frame k's block.
-std::size_t block_end(const h5::Dataset& start, std::size_t frame, std::size_t total_rows) {
-  if (frame + 1 < start.rows()) {
-    return static_cast<std::size_t>(start.read_rows<std::int64_t>(frame + 1, frame + 2).values[0]);
-  }
-  return total_rows;
+// Every per-frame series (one row per frame), and the ragged per-frame blocks: a start array
+// (row of the first entry of each frame) and the datasets it indexes.
+constexpr const char* kFrameSeries[] = {"frames/t_s",
+                                        "frames/step",
+                                        "frames/q_xyzw",
+                                        "frames/omega_rad_s",
+                                        "frames/lonlat_deg",
+                                        "frames/velocity_en_m_s",
+                                        "frames/y",
+                                        "frames/damage_loss_J",
+                                        "restart/events",
+                                        "contacts/frame_start",
+                                        "restart/bond_start",
+                                        "restart/memory_start",
+                                        "restart/stepper_start"};
+struct Block {
+  const char* start;
+  std::vector<const char*> data;
+};
+const std::vector<Block>& blocks() {
+  static const std::vector<Block> b = {
+      {"contacts/frame_start",
+       {"contacts/pair", "contacts/bond", "contacts/durability", "contacts/overlap_offset_m2",
+        "contacts/overlap_area_m2", "contacts/sigma_n_Pa", "contacts/sigma_s_Pa",
+        "contacts/normal_force_N", "contacts/energy_J"}},
+      {"restart/bond_start", {"restart/bonds", "restart/bond_durability"}},
+      {"restart/memory_start",
+       {"restart/memory_pair", "restart/memory_state", "restart/memory_from_bond"}},
+      {"restart/stepper_start", {"restart/stepper"}},
+  };
+  return b;
+}
+constexpr const char* kEnergySeries[] = {
+    "energy/step",          "energy/t_s",        "energy/kinetic_J", "energy/bond_J",
+    "energy/collision_J",   "energy/total_J",    "energy/inputs_J",  "energy/losses_J",
+    "energy/damage_loss_J", "energy/residual_J", "energy/channels_J"};
+constexpr const char* kEventSeries[] = {"events/t_s", "events/pair", "events/mode",
+                                        "events/became_collision"};
+
+std::string where(const h5::File& f, const std::string& dataset) {
+  return f.file_name() + ": dataset /" + dataset;
 }
 
-std::size_t block_begin(const h5::Dataset& start, std::size_t frame) {
-  return static_cast<std::size_t>(start.read_rows<std::int64_t>(frame, frame + 1).values[0]);
+// Rows [begin, end) of frame k's block in a ragged series, checked: starts never decrease and
+// never pass the end of the data (a corrupt start must not make a reader index or allocate
+// beyond what the file holds).
+std::pair<std::size_t, std::size_t> block_rows(const h5::File& f, const Block& b, std::size_t k,
+                                               std::size_t frames) {
+  const h5::Dataset start = f.open_dataset(b.start);
+  std::size_t total = 0;
+  for (std::size_t d = 0; d < b.data.size(); ++d) {
+    const std::size_t rows = f.open_dataset(b.data[d]).rows();
+    if (d == 0) total = rows;
+    total = std::min(total, rows);
+  }
+  const auto read_start = [&](std::size_t row) -> std::size_t {
+    const std::int64_t v = start.read_rows<std::int64_t>(row, row + 1).values[0];
+    if (v < 0 || static_cast<std::uint64_t>(v) > total) {
+      throw InputError(where(f, b.start) + ": row " + std::to_string(row) + " is " +
+                       std::to_string(v) + "; allowed: 0 to " + std::to_string(total) +
+                       " (the rows of /" + b.data[0] + ")");
+    }
+    return static_cast<std::size_t>(v);
+  };
+  const std::size_t begin = read_start(k);
+  const std::size_t end = k + 1 < frames ? read_start(k + 1) : total;
+  if (end < begin) {
+    throw InputError(where(f, b.start) + ": rows " + std::to_string(k) + " and " +
+                     std::to_string(k + 1) + " decrease (" + std::to_string(begin) + ", " +
+                     std::to_string(end) + "); allowed: non-decreasing row starts");
+  }
+  return {begin, end};
+}
+
+// Frames a reader may use: those whose commit record (frames/complete) was written, which a
+// writer appends only after everything else of the frame is on disk; every per-frame series
+// must hold at least that many rows. Format 1 files have no commit record: their frame count is
+// that of frames/t_s.
+std::size_t complete_frames(const h5::File& f, std::int64_t format_version) {
+  const std::size_t n = format_version >= 2 ? f.open_dataset("frames/complete").rows()
+                                            : f.open_dataset("frames/t_s").rows();
+  for (const char* d : kFrameSeries) {
+    const std::size_t rows = f.open_dataset(d).rows();
+    if (rows < n) {
+      throw InputError(where(f, d) + ": " + std::to_string(rows) + " rows for " +
+                       std::to_string(n) + " complete frames; allowed: one row per frame");
+    }
+  }
+  return n;
+}
+
+std::int64_t format_version_of(const h5::File& f) {
+  if (!f.has_attribute("format") || f.read_attribute<std::string>("format") != kFormat) {
+    throw InputError(f.file_name() + ": not a qusi run output (attribute 'format' is not '" +
+                     kFormat + "')");
+  }
+  const std::int64_t v = f.read_attribute<std::int64_t>("format_version");
+  if (v < 1 || v > kFormatVersion) {
+    throw InputError(f.file_name() + ": format_version " + std::to_string(v) +
+                     " is not one this program reads; allowed: 1 to " +
+                     std::to_string(kFormatVersion));
+  }
+  return v;
+}
+
+// The shape a dataset must have: rank and inner dimensions (the first is the row count).
+void require_inner_shape(const h5::File& f, const char* d, const h5::Shape& inner) {
+  const h5::Shape s = f.open_dataset(d).shape();
+  h5::Shape got_inner(s.empty() ? s.begin() : s.begin() + 1, s.end());
+  if (s.empty() || got_inner != inner) {
+    std::string want = "[rows";
+    for (const std::size_t x : inner) want += ", " + std::to_string(x);
+    throw InputError(where(f, d) + ": has rank " + std::to_string(s.size()) +
+                     " or inner dimensions that differ; allowed: shape " + want + "]");
+  }
+}
+
+// Write failures during a run (a full disk, a quota, an I/O error) stop the run: RunFault, not
+// InputError, since nothing the user gave was wrong.
+template <class F>
+void writing(const std::filesystem::path& path, bool& broken, F&& body) {
+  if (broken) {
+    throw RunFault("the output " + path.string() + " could not be written earlier in this run");
+  }
+  try {
+    body();
+  } catch (const std::runtime_error& e) {
+    // InputError from the h5 layer (an I/O error) or StorageError (no space): either way the
+    // file keeps its complete frames, and nothing more is written to it.
+    broken = true;
+    throw StorageError("cannot write the output " + path.string() + " (" + e.what() +
+                       "); the frames completed before remain readable and can be restarted "
+                       "from");
+  }
 }
 
 }  // namespace
 
+// Bytes the file system can still take for this file: free space for unprivileged users, and
+// the process's file-size limit (RLIMIT_FSIZE) less the file's size.
+std::uintmax_t writable_bytes(const std::filesystem::path& file) {
+  std::error_code ec;
+  std::uintmax_t room = std::numeric_limits<std::uintmax_t>::max();
+  const std::filesystem::space_info sp =
+      std::filesystem::space(file.has_parent_path() ? file.parent_path() : ".", ec);
+  if (!ec) room = sp.available;
+  rlimit limit{};
+  if (getrlimit(RLIMIT_FSIZE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {
+    const std::uintmax_t size = std::filesystem::file_size(file, ec);
+    const auto cap = static_cast<std::uintmax_t>(limit.rlim_cur);
+    room = std::min(room, ec || size >= cap ? 0 : cap - size);
+  }
+  return room;
+}
+
 struct RunWriter::Impl {
+  std::filesystem::path path;
+  std::uintmax_t largest_frame_bytes = 0;  // the most the file grew by in one frame
+  bool broken = false;  // a write failed: nothing more is written, not even by closing
+  ~Impl() {
+    if (!broken) return;
+    for (auto& [name, d] : cache) d.abandon();
+    file.abandon();
+    // The last successful writes may have moved the recorded end of the file past the bytes
+    // that made it to disk; extend it (sparsely) so the complete frames open. Best effort: with
+    // a file-size limit this fails, and a restart pads the file instead.
+    try {
+      h5::pad_truncated_file(path);
+    } catch (const std::exception&) {
+      return;
+    }
+  }
+  Impl() = default;
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
   h5::File file;
   int n = 0;     // elements
   int size = 0;  // ODE state size
   h5::ExtensibleOptions frame_opts, row_opts;
-  h5::Dataset& ds(const std::string& path) {
-    auto it = cache.find(path);
-    if (it == cache.end()) it = cache.emplace(path, file.open_dataset(path)).first;
+  h5::Dataset& ds(const std::string& name) {
+    auto it = cache.find(name);
+    if (it == cache.end()) it = cache.emplace(name, file.open_dataset(name)).first;
     return it->second;
   }
   std::map<std::string, h5::Dataset> cache;
@@ -52,11 +217,32 @@ RunWriter::RunWriter(const std::filesystem::path& path, bool overwrite, const Ru
                      const World& world, int deflate_level)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  m.file = h5::File::create(path, overwrite ? h5::Overwrite::yes : h5::Overwrite::no);
+  m.path = path;
+  m.file =
+      h5::File::create(path, overwrite ? h5::Overwrite::yes : h5::Overwrite::no, h5::Format::swmr);
+  try {
+    writing(path, m.broken, [&] { create_layout(meta, world, deflate_level); });
+  } catch (...) {
+    // Nothing usable was written (a full disk, say): leave no half-made file behind. The file
+    // is ours: File::create made it (exclusively, unless overwrite was asked for).
+    // Abandon rather than close: nothing more may reach the disk (see Impl), and the file goes.
+    for (auto& [name, d] : m.cache) d.abandon();
+    m.file.abandon();
+    m.broken = false;
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+    throw;
+  }
+}
+
+void RunWriter::create_layout(const RunMetadata& meta, const World& world, int deflate_level) {
+  Impl& m = *impl_;
   m.n = world.size();
   m.size = world.layout().size();
   m.frame_opts = {1, deflate_level};
-  m.row_opts = {4096, deflate_level};
+  // Row series grow a little every frame; a flush rewrites their last, partial chunk (in SWMR mode
+  // to new file space, compressed), so chunks stay small: 512 rows are 4 KiB of doubles.
+  m.row_opts = {512, deflate_level};
   h5::File& f = m.file;
   f.write_attribute("format", kFormat);
   f.write_attribute("format_version", kFormatVersion);
@@ -125,6 +311,11 @@ RunWriter::RunWriter(const std::filesystem::path& path, bool overwrite, const Ru
   f.create_extensible("frames/velocity_en_m_s", DType::f64, {un, 2}, fo);
   f.create_extensible("frames/y", DType::f64, {static_cast<std::size_t>(m.size)}, fo);
   f.create_extensible("frames/damage_loss_J", DType::f64, {}, fo);
+  f.create_extensible("frames/complete", DType::i64, {}, fo);
+  f.open_dataset("frames/complete")
+      .write_attribute("meaning",
+                       "step of each complete frame, written after the frame's other data is on "
+                       "disk; readers use this many frames");
   f.create_extensible("contacts/frame_start", DType::i64, {}, fo);
   f.create_extensible("contacts/pair", DType::i64, {2}, ro);
   f.create_extensible("contacts/bond", DType::u8, {}, ro);
@@ -161,61 +352,102 @@ RunWriter::RunWriter(const std::filesystem::path& path, bool overwrite, const Ru
   f.create_extensible("events/became_collision", DType::u8, {}, ro);
   f.open_dataset("events/mode")
       .write_attribute("names", "0 none, 1 tension, 2 compression, 3 shear, 4 compressive-shear");
+  // From here on the file only grows, and the bytes on disk are a consistent HDF5 file at every
+  // instant (SWMR): a run killed in the middle of a write leaves a file that opens.
   f.flush();
+  f.start_swmr_write();
 }
 
 RunWriter::RunWriter(const std::filesystem::path& path, const RestartPoint& r)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  m.file = h5::File::open_read_write(path);
+  m.path = path;
+  // Cut every series back to frame r.frame in a private copy, then put the copy in place with
+  // one rename: a crash at any moment leaves either the old file or the cut one, never a file
+  // half cut. The copy's "open for write" flags (left by a run that was killed) are cleared.
+  const std::filesystem::path tmp = path.string() + ".restart-tmp";
+  std::error_code ec;
+  std::filesystem::remove(tmp, ec);
+  try {
+    std::filesystem::copy_file(path, tmp);
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::filesystem::remove(tmp, ec);
+    throw RunFault("cannot copy " + path.string() + " to cut it back to frame " +
+                   std::to_string(r.frame) + " (is the disk full?): " + e.what());
+  }
+  try {
+    h5::File f = h5::File::open_read_write(tmp, true);
+    if (format_version_of(f) < 2) {
+      throw InputError(path.string() +
+                       ": written in format_version 1, which cannot be appended to safely; "
+                       "run the case again to restart from it");
+    }
+    const auto keep = static_cast<std::size_t>(r.frame + 1);
+    const std::size_t frames = complete_frames(f, 2);
+    for (const Block& bl : blocks()) {
+      const std::size_t end = block_rows(f, bl, static_cast<std::size_t>(r.frame), frames).second;
+      for (const char* d : bl.data) f.open_dataset(d).resize_rows(end);
+    }
+    for (const char* d : kFrameSeries) f.open_dataset(d).resize_rows(keep);
+    f.open_dataset("frames/complete").resize_rows(keep);
+    // Energy rows up to the restart step; events up to the frame's count.
+    const auto steps = f.read<std::int64_t>("energy/step").values;
+    const auto e_keep = static_cast<std::size_t>(
+        std::upper_bound(steps.begin(), steps.end(), r.step) - steps.begin());
+    for (const char* d : kEnergySeries) f.open_dataset(d).resize_rows(e_keep);
+    for (const char* d : kEventSeries) f.open_dataset(d).resize_rows(r.events);
+    f.close();
+    std::filesystem::rename(tmp, path);
+  } catch (const InputError&) {
+    std::filesystem::remove(tmp, ec);
+    throw;
+  } catch (const std::exception& e) {
+    std::filesystem::remove(tmp, ec);
+    throw RunFault("cannot cut " + path.string() + " back to frame " + std::to_string(r.frame) +
+                   ": " + e.what());
+  }
+  m.file = h5::File::open_swmr_append(path);
   h5::File& f = m.file;
   m.n = static_cast<int>(f.open_dataset("elements/kind").rows());
   m.size = static_cast<int>(f.open_dataset("frames/y").shape().at(1));
-  const auto keep = static_cast<std::size_t>(r.frame + 1);
-  // Ragged series first (their ends are read from the start arrays before those are cut).
-  const auto cut_block = [&](const char* start_path, std::initializer_list<const char*> data) {
-    h5::Dataset start = f.open_dataset(start_path);
-    const std::size_t total = f.open_dataset(*data.begin()).rows();
-    const std::size_t end = block_end(start, static_cast<std::size_t>(r.frame), total);
-    for (const char* d : data) f.open_dataset(d).resize_rows(end);
-    start.resize_rows(keep);
-  };
-  cut_block("contacts/frame_start",
-            {"contacts/pair", "contacts/bond", "contacts/durability", "contacts/overlap_offset_m2",
-             "contacts/overlap_area_m2", "contacts/sigma_n_Pa", "contacts/sigma_s_Pa",
-             "contacts/normal_force_N", "contacts/energy_J"});
-  cut_block("restart/bond_start", {"restart/bonds", "restart/bond_durability"});
-  cut_block("restart/memory_start",
-            {"restart/memory_pair", "restart/memory_state", "restart/memory_from_bond"});
-  cut_block("restart/stepper_start", {"restart/stepper"});
-  for (const char* d :
-       {"frames/t_s", "frames/step", "frames/q_xyzw", "frames/omega_rad_s", "frames/lonlat_deg",
-        "frames/velocity_en_m_s", "frames/y", "frames/damage_loss_J", "restart/events"}) {
-    f.open_dataset(d).resize_rows(keep);
-  }
-  // Energy rows up to the restart step; events up to the frame's count.
-  const auto steps = f.read<std::int64_t>("energy/step").values;
-  const auto e_keep = static_cast<std::size_t>(
-      std::upper_bound(steps.begin(), steps.end(), r.step) - steps.begin());
-  for (const char* d :
-       {"energy/step", "energy/t_s", "energy/kinetic_J", "energy/bond_J", "energy/collision_J",
-        "energy/total_J", "energy/inputs_J", "energy/losses_J", "energy/damage_loss_J",
-        "energy/residual_J", "energy/channels_J"}) {
-    f.open_dataset(d).resize_rows(e_keep);
-  }
-  for (const char* d : {"events/t_s", "events/pair", "events/mode", "events/became_collision"}) {
-    f.open_dataset(d).resize_rows(r.events);
-  }
   m.frame_opts = {1, 0};
-  m.row_opts = {4096, 0};
+  m.row_opts = {512, 0};
   frames_ = r.frame + 1;
-  f.flush();
+  events_base_ = r.events;
 }
 
 RunWriter::~RunWriter() = default;
 
 void RunWriter::write_frame(std::int64_t step, double t, const Vector& y, WorldDynamics& dynamics,
                             std::span<const double> stepper_state) {
+  Impl& m = *impl_;
+  // A write that fails half-way can leave HDF5 metadata pointing at data that never reached the
+  // disk (libhdf5 goes on flushing after a failed write), which SWMR's ordering cannot cover.
+  // So a frame is written only when the storage can surely take it: twice the largest growth of
+  // any frame so far, and at least a frame's state in doubles plus 1 MiB for the first ones.
+  const auto floor_bytes =
+      static_cast<std::uintmax_t>(16 * y.size() + 64 * m.n * 8 + (std::uintmax_t{1} << 20));
+  const std::uintmax_t need = std::max(2 * m.largest_frame_bytes, floor_bytes);
+  const std::uintmax_t room = writable_bytes(m.path);
+  if (!m.broken && room < need) {
+    m.broken = true;
+    throw StorageError("the storage of the output " + m.path.string() + " has room for " +
+                       std::to_string(room) + " more bytes, fewer than the " +
+                       std::to_string(need) +
+                       " a frame may need (no space left on the device, a quota, or a file-size "
+                       "limit); the run stopped before writing frame " +
+                       std::to_string(frames_) + ", and every frame before it is complete");
+  }
+  std::error_code ec;
+  const std::uintmax_t before = std::filesystem::file_size(m.path, ec);
+  writing(m.path, m.broken, [&] { write_frame_data(step, t, y, dynamics, stepper_state); });
+  const std::uintmax_t after = std::filesystem::file_size(m.path, ec);
+  if (!ec && after > before)
+    m.largest_frame_bytes = std::max(m.largest_frame_bytes, after - before);
+}
+
+void RunWriter::write_frame_data(std::int64_t step, double t, const Vector& y,
+                                 WorldDynamics& dynamics, std::span<const double> stepper_state) {
   Impl& m = *impl_;
   const World& world = dynamics.world();
   const double radius = world.params().planet.radius_m;
@@ -300,15 +532,24 @@ void RunWriter::write_frame(std::int64_t step, double t, const Vector& y, WorldD
   const auto sstart = static_cast<std::int64_t>(m.ds("restart/stepper").rows());
   m.ds("restart/stepper_start").append(std::span<const std::int64_t>(&sstart, 1));
   if (!stepper_state.empty()) m.ds("restart/stepper").append(stepper_state);
-  write_events(world);
-  const auto ev = static_cast<std::int64_t>(events_written_);
+  write_events_data(world);
+  const auto ev = static_cast<std::int64_t>(events_base_ + events_written_);
   m.ds("restart/events").append(std::span<const std::int64_t>(&ev, 1));
-  ++frames_;
+  // The commit record goes last, after everything above is on disk: a frame without it (a run
+  // killed or out of disk space half-way through the frame) is not used by any reader.
   m.file.flush();
+  m.ds("frames/complete").append(std::span<const std::int64_t>(&step_v, 1));
+  m.file.flush();
+  ++frames_;
 }
 
 void RunWriter::write_energy(std::int64_t step, double t, const EnergySnapshot& e,
                              double residual_J) {
+  writing(impl_->path, impl_->broken, [&] { write_energy_data(step, t, e, residual_J); });
+}
+
+void RunWriter::write_energy_data(std::int64_t step, double t, const EnergySnapshot& e,
+                                  double residual_J) {
   Impl& m = *impl_;
   const auto one = [&](const char* name, double v) {
     m.ds(std::string("energy/") + name).append(std::span<const double>(&v, 1));
@@ -327,6 +568,10 @@ void RunWriter::write_energy(std::int64_t step, double t, const EnergySnapshot& 
 }
 
 void RunWriter::write_events(const World& world) {
+  writing(impl_->path, impl_->broken, [&] { write_events_data(world); });
+}
+
+void RunWriter::write_events_data(const World& world) {
   Impl& m = *impl_;
   const auto& ev = world.events();
   if (events_written_ >= ev.size()) return;
@@ -347,70 +592,135 @@ void RunWriter::write_events(const World& world) {
 }
 
 void RunWriter::flush() {
-  impl_->file.flush();
+  writing(impl_->path, impl_->broken, [&] { impl_->file.flush(); });
+}
+
+bool RunWriter::broken() const noexcept {
+  return impl_->broken;
 }
 
 RestartPoint read_restart(const std::filesystem::path& path, std::int64_t frame) {
+  // A run that ran out of disk space may have left the file shorter than HDF5 expects.
+  h5::pad_truncated_file(path);
   const h5::File f = h5::File::open_read_only(path);
-  if (!f.has_attribute("format") || f.read_attribute<std::string>("format") != kFormat) {
-    throw InputError(path.string() + ": not a qusi run output (attribute 'format' is not '" +
-                     kFormat + "')");
+  const std::int64_t version = format_version_of(f);
+  const std::size_t frames = complete_frames(f, version);
+  if (frames == 0) {
+    throw InputError(path.string() + ": the output holds no complete frame to restart from");
   }
-  const std::size_t frames = f.open_dataset("frames/t_s").rows();
-  if (frames == 0) throw InputError(path.string() + ": the output holds no frame to restart from");
-  if (frame < 0) frame = static_cast<std::int64_t>(frames) - 1;
-  if (frame >= static_cast<std::int64_t>(frames)) {
-    throw InputError(path.string() + ": frame " + std::to_string(frame) + " does not exist (0 to " +
-                     std::to_string(frames - 1) + ")");
+  if (frame < -1 || frame >= static_cast<std::int64_t>(frames)) {
+    throw InputError(path.string() + ": frame " + std::to_string(frame) +
+                     " does not exist; allowed: 0 to " + std::to_string(frames - 1) +
+                     ", or -1 for the last complete frame");
   }
+  if (frame == -1) frame = static_cast<std::int64_t>(frames) - 1;
   const auto k = static_cast<std::size_t>(frame);
+
+  // Element count and vertex counts, to check every index the restart data holds.
+  const auto offsets = f.read<std::int64_t>("elements/vertex_offset", 1).values;
+  if (offsets.size() < 2) {
+    throw InputError(where(f, "elements/vertex_offset") + ": fewer than 2 rows (no element)");
+  }
+  const std::size_t n = offsets.size() - 1;
+  std::vector<std::int64_t> vertices(n);
+  for (std::size_t e = 0; e < n; ++e) {
+    vertices[e] = offsets[e + 1] - offsets[e];
+    if (vertices[e] < 3) {
+      throw InputError(where(f, "elements/vertex_offset") + ": element " + std::to_string(e) +
+                       " has " + std::to_string(vertices[e]) +
+                       " vertices; allowed: increasing offsets, 3 or more vertices per element");
+    }
+  }
+  require_inner_shape(f, "restart/bonds", {4});
+  require_inner_shape(f, "restart/memory_pair", {2});
+  require_inner_shape(f, "restart/memory_state", {2});
+  require_inner_shape(f, "frames/y", {f.open_dataset("frames/y").shape().back()});
+
   RestartPoint r;
   r.frame = frame;
   r.t_s = f.open_dataset("frames/t_s").read_rows<double>(k, k + 1).values[0];
   r.step = f.open_dataset("frames/step").read_rows<std::int64_t>(k, k + 1).values[0];
+  if (!std::isfinite(r.t_s) || r.t_s < 0.0 || r.step < 0) {
+    throw InputError(where(f, "frames/t_s") + ": frame " + std::to_string(k) +
+                     " has t = " + std::to_string(r.t_s) + " s, step " + std::to_string(r.step) +
+                     "; allowed: a finite time >= 0 and a step >= 0");
+  }
   const auto y = f.open_dataset("frames/y").read_rows<double>(k, k + 1).values;
   r.y = Eigen::Map<const Vector>(y.data(), static_cast<Eigen::Index>(y.size()));
   r.damage_loss_J = f.open_dataset("frames/damage_loss_J").read_rows<double>(k, k + 1).values[0];
-  r.events = static_cast<std::size_t>(
-      f.open_dataset("restart/events").read_rows<std::int64_t>(k, k + 1).values[0]);
+  const std::int64_t events =
+      f.open_dataset("restart/events").read_rows<std::int64_t>(k, k + 1).values[0];
+  std::size_t event_rows = f.open_dataset(kEventSeries[0]).rows();
+  for (const char* d : kEventSeries) event_rows = std::min(event_rows, f.open_dataset(d).rows());
+  if (events < 0 || static_cast<std::uint64_t>(events) > event_rows) {
+    throw InputError(where(f, "restart/events") + ": frame " + std::to_string(k) + " counts " +
+                     std::to_string(events) + " events; allowed: 0 to " +
+                     std::to_string(event_rows) + " (the rows of /events)");
+  }
+  r.events = static_cast<std::size_t>(events);
+  const std::vector<Block>& bl = blocks();
   {
-    const h5::Dataset start = f.open_dataset("restart/bond_start");
-    const std::size_t b0 = block_begin(start, k);
-    const std::size_t b1 = block_end(start, k, f.open_dataset("restart/bond_durability").rows());
+    const auto [b0, b1] = block_rows(f, bl[1], k, frames);
     const auto ids = f.open_dataset("restart/bonds").read_rows<std::int64_t>(b0, b1).values;
     const auto dur = f.open_dataset("restart/bond_durability").read_rows<double>(b0, b1).values;
-    for (std::size_t n = 0; n < dur.size(); ++n) {
+    for (std::size_t q = 0; q < dur.size(); ++q) {
+      const std::int64_t* id = &ids[4 * q];
+      const auto bad = [&](const std::string& what) {
+        throw InputError(where(f, "restart/bonds") + ": row " + std::to_string(b0 + q) + " (" +
+                         std::to_string(id[0]) + ", " + std::to_string(id[1]) + ", " +
+                         std::to_string(id[2]) + ", " + std::to_string(id[3]) + "): " + what);
+      };
+      if (id[0] < 0 || id[1] <= id[0] || static_cast<std::uint64_t>(id[1]) >= n) {
+        bad("allowed: elements 0 <= i < j < " + std::to_string(n));
+      }
+      if (id[2] < 0 || id[2] >= vertices[id[0]] || id[3] < 0 || id[3] >= vertices[id[1]]) {
+        bad("allowed: sides 0 to vertices - 1 of each element (" + std::to_string(vertices[id[0]]) +
+            " and " + std::to_string(vertices[id[1]]) + ")");
+      }
+      if (!(dur[q] > 0.0 && dur[q] <= 1.0)) {
+        throw InputError(where(f, "restart/bond_durability") + ": row " + std::to_string(b0 + q) +
+                         " is " + std::to_string(dur[q]) + "; allowed: a durability in (0, 1]");
+      }
       BondContact b;
-      b.i = static_cast<int>(ids[4 * n]);
-      b.j = static_cast<int>(ids[4 * n + 1]);
-      b.side_i = static_cast<int>(ids[4 * n + 2]);
-      b.side_j = static_cast<int>(ids[4 * n + 3]);
-      b.durability = dur[n];
+      b.i = static_cast<int>(id[0]);
+      b.j = static_cast<int>(id[1]);
+      b.side_i = static_cast<int>(id[2]);
+      b.side_j = static_cast<int>(id[3]);
+      b.durability = dur[q];
       r.bonds.push_back(b);
     }
   }
   {
-    const h5::Dataset start = f.open_dataset("restart/memory_start");
-    const std::size_t m0 = block_begin(start, k);
-    const std::size_t m1 = block_end(start, k, f.open_dataset("restart/memory_from_bond").rows());
+    const auto [m0, m1] = block_rows(f, bl[2], k, frames);
     const auto pair = f.open_dataset("restart/memory_pair").read_rows<std::int64_t>(m0, m1).values;
     const auto st = f.open_dataset("restart/memory_state").read_rows<double>(m0, m1).values;
     const auto fb =
         f.open_dataset("restart/memory_from_bond").read_rows<std::uint8_t>(m0, m1).values;
-    for (std::size_t n = 0; n < fb.size(); ++n) {
+    for (std::size_t q = 0; q < fb.size(); ++q) {
+      const std::int64_t i = pair[2 * q], j = pair[2 * q + 1];
+      if (i < 0 || j <= i || static_cast<std::uint64_t>(j) >= n) {
+        throw InputError(where(f, "restart/memory_pair") + ": row " + std::to_string(m0 + q) +
+                         " (" + std::to_string(i) + ", " + std::to_string(j) +
+                         "); allowed: elements 0 <= i < j < " + std::to_string(n));
+      }
+      // D_c may exceed 1 after a β transition (eq 33); A_o is an area.
+      if (!(st[2 * q] > 0.0) || !std::isfinite(st[2 * q]) || !(st[2 * q + 1] >= 0.0) ||
+          !std::isfinite(st[2 * q + 1])) {
+        throw InputError(where(f, "restart/memory_state") + ": row " + std::to_string(m0 + q) +
+                         " (" + std::to_string(st[2 * q]) + ", " + std::to_string(st[2 * q + 1]) +
+                         "); allowed: a finite durability > 0 and a finite offset area >= 0 m2");
+      }
       CollisionContact c;
-      c.i = static_cast<int>(pair[2 * n]);
-      c.j = static_cast<int>(pair[2 * n + 1]);
-      c.state = {st[2 * n], st[2 * n + 1]};
+      c.i = static_cast<int>(i);
+      c.j = static_cast<int>(j);
+      c.state = {st[2 * q], st[2 * q + 1]};
       c.has_memory = true;
-      c.from_bond = fb[n] != 0;
+      c.from_bond = fb[q] != 0;
       r.memory.push_back(c);
     }
   }
   {
-    const h5::Dataset start = f.open_dataset("restart/stepper_start");
-    const std::size_t s0 = block_begin(start, k);
-    const std::size_t s1 = block_end(start, k, f.open_dataset("restart/stepper").rows());
+    const auto [s0, s1] = block_rows(f, bl[3], k, frames);
     r.stepper_state = f.open_dataset("restart/stepper").read_rows<double>(s0, s1).values;
   }
   return r;
@@ -418,17 +728,24 @@ RestartPoint read_restart(const std::filesystem::path& path, std::int64_t frame)
 
 EnergySeries read_energy(const std::filesystem::path& path) {
   const h5::File f = h5::File::open_read_only(path);
+  format_version_of(f);
   EnergySeries s;
   const char* names[] = {"t_s",      "kinetic_J", "bond_J",        "collision_J", "total_J",
                          "inputs_J", "losses_J",  "damage_loss_J", "residual_J"};
+  // Rows are appended column by column, so a run that was killed may hold one row more in some
+  // columns than in others: the table has the rows every column holds.
+  require_inner_shape(f, "energy/channels_J", {static_cast<std::size_t>(kChannelCount)});
+  std::size_t rows = f.open_dataset("energy/channels_J").rows();
+  for (const char* n : names) {
+    rows = std::min(rows, f.open_dataset(std::string("energy/") + n).rows());
+  }
   std::vector<std::vector<double>> cols;
   for (const char* n : names) {
     s.columns.push_back(n);
-    cols.push_back(f.read<double>(std::string("energy/") + n).values);
+    cols.push_back(f.open_dataset(std::string("energy/") + n).read_rows<double>(0, rows).values);
   }
-  const auto ch = f.read<double>("energy/channels_J").values;
+  const auto ch = f.open_dataset("energy/channels_J").read_rows<double>(0, rows).values;
   for (int c = 0; c < kChannelCount; ++c) s.columns.push_back(to_string(static_cast<Channel>(c)));
-  const std::size_t rows = cols[0].size();
   for (std::size_t r = 0; r < rows; ++r) {
     std::vector<double> row;
     for (const auto& c : cols) row.push_back(c[r]);

@@ -11,8 +11,13 @@
 //   /energy         the energy budget series (kinetic, bond, collision, channels, residual)
 //   /events         bond failures
 //
-// Every frame is flushed, so a run that is killed leaves a file that opens with every frame
-// written before. A restart truncates all series to the chosen frame and continues appending.
+// Crash consistency: the file is written in HDF5's SWMR mode, whose ordered metadata flushes keep
+// the bytes on disk a consistent file at every instant, and each frame ends with a commit record
+// (frames/complete) appended after the rest of the frame is on disk. A run killed at any moment,
+// SIGKILL included, or stopped by a full disk leaves a file that opens (as a SWMR reader while
+// its "open for write" flags are set) and whose complete frames restart bit for bit. A restart
+// cuts every series back to the chosen frame in a copy and renames the copy over the file, so a
+// crash during the restart leaves one of the two consistent files. docs/output-format.md.
 #pragma once
 
 #include <cstdint>
@@ -49,11 +54,12 @@ struct RestartPoint {
 
 class RunWriter {
  public:
-  /// A new output file (refused if it exists, unless overwrite) with metadata and elements.
+  /// A new output file (refused if it exists, unless overwrite) with metadata and elements. A
+  /// failure while it is being set up removes it again.
   RunWriter(const std::filesystem::path& file, bool overwrite, const RunMetadata& meta,
             const World& world, int deflate_level);
   /// Reopen an existing output to continue from `restart` (written by this layout): every
-  /// series is cut back to that frame.
+  /// series is cut back to that frame (in a copy renamed over the file), then appended to.
   RunWriter(const std::filesystem::path& file, const RestartPoint& restart);
   ~RunWriter();
   RunWriter(const RunWriter&) = delete;
@@ -67,15 +73,26 @@ class RunWriter {
   void write_events(const World& world);
   void flush();
   std::int64_t frames() const noexcept { return frames_; }
+  /// A write failed (disk full, I/O error): the writer writes nothing more.
+  bool broken() const noexcept;
 
  private:
+  void create_layout(const RunMetadata& meta, const World& world, int deflate_level);
+  void write_frame_data(std::int64_t step, double t, const Vector& y, WorldDynamics& dynamics,
+                        std::span<const double> stepper_state);
+  void write_energy_data(std::int64_t step, double t, const EnergySnapshot& e, double residual_J);
+  void write_events_data(const World& world);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::int64_t frames_ = 0;
-  std::size_t events_written_ = 0;
+  std::size_t events_base_ = 0;     ///< events in the file before this writer's world began
+  std::size_t events_written_ = 0;  ///< of the world's events, those written
 };
 
-/// Read the restart point of frame `frame` (−1: the last frame) of an output file.
+/// Read the restart point of frame `frame` (−1: the last complete frame) of an output file.
+/// Everything is checked before it is used: shapes, row starts, element and side indices,
+/// durabilities; a file that fails a check is an InputError naming the dataset.
 RestartPoint read_restart(const std::filesystem::path& file, std::int64_t frame = -1);
 
 /// The energy series of an output file as written: column names and rows.

@@ -238,7 +238,18 @@ void World::restore_contacts(const std::vector<BondContact>& bonds,
   bonds_.clear();
   for (const BondContact& saved : bonds) {
     if (saved.i < 0 || saved.j >= size() || saved.i >= saved.j) {
-      throw std::invalid_argument("restore_contacts: bond between invalid elements");
+      throw std::invalid_argument("a bond between elements " + std::to_string(saved.i) + " and " +
+                                  std::to_string(saved.j) + "; allowed: 0 <= i < j < " +
+                                  std::to_string(size()));
+    }
+    const auto sides = [&](int e) { return static_cast<int>(elements_[e].vertices_m.size()); };
+    if (saved.side_i < 0 || saved.side_i >= sides(saved.i) || saved.side_j < 0 ||
+        saved.side_j >= sides(saved.j)) {
+      throw std::invalid_argument("a bond on sides " + std::to_string(saved.side_i) + " and " +
+                                  std::to_string(saved.side_j) + " of elements " +
+                                  std::to_string(saved.i) + " and " + std::to_string(saved.j) +
+                                  " that have " + std::to_string(sides(saved.i)) + " and " +
+                                  std::to_string(sides(saved.j)) + " sides");
     }
     BondContact b = make_bond({saved.i, saved.j, saved.side_i, saved.side_j, 0.0});
     b.durability = saved.durability;
@@ -253,8 +264,10 @@ void World::restore_contacts(const std::vector<BondContact>& bonds,
                                  return std::make_pair(c.i, c.j) < key;
                                });
     if (it == collisions_.end() || it->i != m.i || it->j != m.j) {
-      throw std::invalid_argument(
-          "restore_contacts: collision memory for a pair that is not in contact");
+      throw std::invalid_argument("collision memory for elements " + std::to_string(m.i) + " and " +
+                                  std::to_string(m.j) +
+                                  ", which are not a candidate pair (too far apart, bonded, or "
+                                  "both immovable)");
     }
     it->state = m.state;
     it->has_memory = true;

@@ -476,7 +476,8 @@ TEST(ArkodeErkAdaptive, RestartContinuesWithTheSavedStep) {
   const StepResult rb = b->step(dyn, yb, t, 1.0);
   // Both attempt the saved proposal first; it was accepted by the original, so the restarted
   // stepper takes the same step from the same state: bitwise the same result.
-  EXPECT_EQ(ra.dt_taken_s, saved[0]);
+  // dt_taken is t_reached − t, which rounds the step at the scale of t's last bit.
+  EXPECT_NEAR(ra.dt_taken_s, saved[0], 4.0 * std::numeric_limits<double>::epsilon() * (t + 1.0));
   EXPECT_EQ(rb.dt_taken_s, ra.dt_taken_s);
   EXPECT_EQ(ya, yb);
 

@@ -332,7 +332,10 @@ TEST_F(H5Test, InterchangesWithH5py) {
   std::ofstream(script) << R"(import sys, h5py, numpy as np
 ours, theirs = sys.argv[1], sys.argv[2]
 with h5py.File(ours, "r") as f:
-    assert f.attrs["title"] == "QuSI \u2744", f.attrs["title"]
+    # Fixed-length UTF-8 strings (h5.hpp): h5py gives bytes, the type says UTF-8.
+    assert f.attrs["title"].decode("utf-8") == "QuSI \u2744", f.attrs["title"]
+    assert h5py.check_string_dtype(f.attrs.get_id("title").dtype).encoding == "utf-8"
+    assert h5py.check_string_dtype(f.attrs.get_id("title").dtype).length is not None
     assert f.attrs["dt_s"] == 0.25
     assert f.attrs["steps"] == 2**40
     assert list(f.attrs["box_deg"]) == [-170.0, 63.0, 165.0, 68.0]
