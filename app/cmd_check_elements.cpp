@@ -1,6 +1,7 @@
 // qusi check-elements FILE: read and validate an element file (docs/element-format.md), detect
-// the initial bonds (Sect. 2.1 step 2) and print a summary. Bad input throws qusi::InputError,
-// which main() turns into exit code 2; bond-restriction violations are warnings unless --strict.
+// the initial bonds (Sect. 2.1 step 2) and print a summary. Bad input (overlapping elements too)
+// throws qusi::InputError, which main() turns into exit code 2; bond-restriction violations are
+// warnings unless --strict.
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -11,6 +12,7 @@
 #include "app/exit_codes.hpp"
 #include "core/geom/types.hpp"
 #include "core/model/bond_detection.hpp"
+#include "core/model/contact_check.hpp"
 #include "core/model/element_file.hpp"
 #include "core/model/errors.hpp"
 
@@ -48,6 +50,12 @@ int run_check_elements(const CheckElementsOptions& opt) {
   const model::ElementFile file = model::read_element_file(opt.file);
   const std::vector<model::Element> elements = model::make_elements(file, opt.radius_m);
   const std::vector<std::uint8_t> flags = model::bond_flags(file);
+  // A set that `qusi run` would refuse is bad input here too, and it is refused before bond
+  // detection, whose seeds among N identical elements grow as N².
+  if (const auto o = model::find_initial_overlap(elements, opt.radius_m)) {
+    throw InputError(file.source + " (lines " + std::to_string(file.records[o->i].line) + " and " +
+                     std::to_string(file.records[o->j].line) + "): " + model::describe(*o));
+  }
   model::BondDetectionParams params;
   params.rel_tol = opt.bond_rel_tol;
   const model::BondDetectionResult bonds =

@@ -1,5 +1,5 @@
 // qusi run CASE.toml [--integrator NAME] [--dt S] [--t-end S] [--out FILE.h5] [--overwrite]
-//                    [--force-dt] [--restart FILE.h5 [--frame K]] [--quiet]
+//                    [--force-dt] [--restart FILE.h5 [--frame K]] [--check-contacts] [--quiet]
 #include <unistd.h>
 
 #include <cstdio>
@@ -25,7 +25,7 @@ void register_run(CLI::App& app, Commands& commands) {
     std::string integrator, out, restart;
     double dt = 0.0, t_end = 0.0;
     long long frame = -1;
-    bool overwrite = false, force_dt = false, quiet = false;
+    bool overwrite = false, force_dt = false, quiet = false, check_contacts = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("CASE", args->case_file, "Case file (TOML), or the name of a shipped case")
@@ -41,6 +41,9 @@ void register_run(CLI::App& app, Commands& commands) {
   cmd->add_option("--restart", args->restart,
                   "Continue the run saved in this output file (appends to it)");
   cmd->add_option("--frame", args->frame, "Frame to restart from (default: the last)");
+  cmd->add_flag("--check-contacts", args->check_contacts,
+                "After every step, check by brute force (O(N^2)) that every overlapping pair has a "
+                "bond or a collision candidate; a missed contact stops the run (exit code 3)");
   cmd->add_flag("--quiet", args->quiet, "No progress bar or summary");
   cmd->callback([args, &commands] {
     commands.action = [args] {
@@ -63,6 +66,7 @@ void register_run(CLI::App& app, Commands& commands) {
       opt.restart_frame = args->frame;
       opt.overwrite = args->overwrite;
       opt.force_dt = args->force_dt;
+      opt.check_contacts = args->check_contacts;
       opt.progress = !args->quiet && isatty(fileno(stderr));
       const RunSummary s = run_case(config, opt);
       if (!args->quiet) {

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "core/model/contact_check.hpp"
 #include "core/model/errors.hpp"
 #include "core/model/run_output.hpp"
 #include "integrators/driver.hpp"
@@ -219,12 +220,19 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
   progress.set_first(step0);
   Recorder rec(dyn, *stepper, writer.get(), config.output.interval_s,
                config.output.energy_interval_s, dt, e0, progress, summary);
-  rec.set_hook(options.on_step);
+  StepHook hook = options.on_step;
+  if (options.check_contacts) {
+    hook = [inner = options.on_step](model::WorldDynamics& d, double t, const model::Vector& v) {
+      model::require_contacts(d.world(), t, v);
+      if (inner) inner(d, t, v);
+    };
+  }
+  rec.set_hook(hook);
   if (!options.restart) {
     rec.record_energy(0, 0.0, y);
     if (writer) writer->write_frame(0, 0.0, y, dyn, stepper->save_state());
   }
-  if (options.on_step) options.on_step(dyn, t0, y);
+  if (hook) hook(dyn, t0, y);
   rec.start_at(t0);
   const auto wall0 = std::chrono::steady_clock::now();
   integrators::RunResult result;

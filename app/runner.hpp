@@ -32,6 +32,10 @@ struct RunOptions {
   /// Called with the dynamics at the start and after every accepted step, once that step's
   /// output is written (the suite records its probes through it).
   StepHook on_step;
+  /// Brute-force contact check (core/model/contact_check.hpp, O(N²)) at the start and after every
+  /// accepted step, before on_step: a pair that overlaps with neither a bond nor a collision
+  /// candidate stops the run with a RunFault naming the pair, the time and the overlap.
+  bool check_contacts = false;
 };
 
 struct RunSummary {

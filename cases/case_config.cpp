@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "cases/builders.hpp"
+#include "core/model/contact_check.hpp"
 #include "core/model/element_file.hpp"
 #include "core/model/errors.hpp"
 #include "core/model/toml_util.hpp"
@@ -1018,6 +1019,15 @@ model::WorldSpec make_world_spec(const CaseConfig& config) {
   model::WorldSpec spec;
   spec.elements = model::make_elements(records, radius);
   const int n = static_cast<int>(spec.elements.size());
+  // Refused here, where the file is known (World refuses them too, without it).
+  if (const auto o = model::find_initial_overlap(spec.elements, radius)) {
+    std::string where = file + ": [elements]";
+    if (config.elements.source == ElementSource::file) {
+      where = records.source + " (lines " + std::to_string(records.records[o->i].line) + " and " +
+              std::to_string(records.records[o->j].line) + ")";
+    }
+    throw InputError(where + ": " + model::describe(*o));
+  }
   spec.bondable = model::bond_flags(records);
   std::vector<Vec2> velocity(n);
   std::vector<double> spin(n);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <tuple>
 
 namespace qusi::model {
@@ -13,31 +14,19 @@ bool touch(const geom::Vec3& a, const geom::Vec3& b, double reach) noexcept {
   return (a - b).squaredNorm() <= reach * reach;
 }
 
-}  // namespace
-
-std::vector<std::pair<int, int>> touching_balls(std::span<const geom::Vec3> centres,
-                                                std::span<const double> radii,
-                                                std::span<const std::uint8_t> active,
-                                                BroadPhaseMethod method) {
+// The cell-list scan: every touching pair among the active entries once, as (i < j), in the
+// grid's order; stops when visit returns false.
+void visit_cells(std::span<const geom::Vec3> centres, std::span<const double> radii,
+                 std::span<const std::uint8_t> active, const std::function<bool(int, int)>& visit) {
   const int n = static_cast<int>(centres.size());
   const auto on = [&](int e) { return active.empty() || active[e] != 0; };
-  std::vector<std::pair<int, int>> out;
-  if (method == BroadPhaseMethod::brute_force) {
-    for (int a = 0; a < n; ++a) {
-      if (!on(a)) continue;
-      for (int b = a + 1; b < n; ++b) {
-        if (on(b) && touch(centres[a], centres[b], radii[a] + radii[b])) out.emplace_back(a, b);
-      }
-    }
-    return out;
-  }
   // Cells no smaller than the largest touching distance: a touching pair shares a cell or sits in
   // neighbouring ones.
   double cell = 0.0;
   for (int e = 0; e < n; ++e) {
     if (on(e)) cell = std::max(cell, 2.0 * radii[e]);
   }
-  if (!(cell > 0.0) || !std::isfinite(cell)) return out;
+  if (!(cell > 0.0) || !std::isfinite(cell)) return;
   using Key = std::array<std::int64_t, 3>;
   struct Entry {
     Key key;
@@ -70,16 +59,46 @@ std::vector<std::pair<int, int>> touching_balls(std::span<const geom::Vec3> cent
           const int b = it->e;
           if (b == a.e) continue;
           if (dx == 0 && b < a.e) continue;  // same x: keep the visit from the smaller index
-          if (touch(centres[a.e], centres[b], radii[a.e] + radii[b])) {
-            out.emplace_back(std::min(a.e, b), std::max(a.e, b));
+          if (touch(centres[a.e], centres[b], radii[a.e] + radii[b]) &&
+              !visit(std::min(a.e, b), std::max(a.e, b))) {
+            return;
           }
         }
       }
     }
   }
+}
+
+}  // namespace
+
+std::vector<std::pair<int, int>> touching_balls(std::span<const geom::Vec3> centres,
+                                                std::span<const double> radii,
+                                                std::span<const std::uint8_t> active,
+                                                BroadPhaseMethod method) {
+  const int n = static_cast<int>(centres.size());
+  const auto on = [&](int e) { return active.empty() || active[e] != 0; };
+  std::vector<std::pair<int, int>> out;
+  if (method == BroadPhaseMethod::brute_force) {
+    for (int a = 0; a < n; ++a) {
+      if (!on(a)) continue;
+      for (int b = a + 1; b < n; ++b) {
+        if (on(b) && touch(centres[a], centres[b], radii[a] + radii[b])) out.emplace_back(a, b);
+      }
+    }
+    return out;
+  }
+  visit_cells(centres, radii, active, [&](int a, int b) {
+    out.emplace_back(a, b);
+    return true;
+  });
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
+}
+
+void visit_touching_balls(std::span<const geom::Vec3> centres, std::span<const double> radii,
+                          const std::function<bool(int, int)>& visit) {
+  visit_cells(centres, radii, {}, visit);
 }
 
 }  // namespace qusi::model

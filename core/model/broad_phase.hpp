@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <utility>
 #include <vector>
@@ -27,5 +28,11 @@ std::vector<std::pair<int, int>> touching_balls(
     std::span<const geom::Vec3> centres_m, std::span<const double> radii_m,
     std::span<const std::uint8_t> active = {},
     BroadPhaseMethod method = BroadPhaseMethod::cell_list);
+
+/// The cell-list pairs of touching_balls (every element active), each visited once as (i < j)
+/// in the grid's order without being stored; visiting stops when visit returns false. Memory is
+/// O(N) however many pairs touch (used where a caller stops at the first pair of interest).
+void visit_touching_balls(std::span<const geom::Vec3> centres_m, std::span<const double> radii_m,
+                          const std::function<bool(int, int)>& visit);
 
 }  // namespace qusi::model

@@ -8,6 +8,8 @@
 #include "contact/stiffness.hpp"
 #include "core/geom/quaternion.hpp"
 #include "core/model/broad_phase.hpp"
+#include "core/model/contact_check.hpp"
+#include "core/model/errors.hpp"
 
 namespace qusi::model {
 
@@ -87,6 +89,10 @@ World::World(WorldSpec spec)
   }
   cap_time_s_ =
       params_.collision.cap_time_s > 0.0 ? params_.collision.cap_time_s : spec.nominal_dt_s;
+
+  // Overlapping elements are refused before bonds and candidates are sought: N identical
+  // elements would give N(N−1)/2 candidate pairs and as many ambiguous bond seeds (memory ∝ N²).
+  if (const auto o = find_initial_overlap(elements_, radius)) throw InputError(describe(*o));
 
   // Initial bonds (Sect. 2.1 step 2). Coast elements bond only when asked; two immovable
   // elements never need a bond (a prescribed element's bonds are measured, so they stay).

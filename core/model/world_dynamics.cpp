@@ -7,6 +7,7 @@
 #include "contact/transition.hpp"
 #include "core/geom/quaternion.hpp"
 #include "core/geom/sphere.hpp"
+#include "core/model/contact_check.hpp"
 #include "core/model/errors.hpp"
 
 namespace qusi::model {
@@ -102,9 +103,7 @@ WorldDynamics::PairFrame WorldDynamics::pair_frame(int i, int j) const {
 }
 
 Vec2 WorldDynamics::project(const PairFrame& pf, const Vec2& local_j) const {
-  const double radius = world_.params().planet.radius_m;
-  const Vec3 x = pf.r * Vec3(local_j.x(), local_j.y(), radius);
-  return (radius / x.z()) * x.head<2>();
+  return project_into_plane(pf.r, world_.params().planet.radius_m, local_j);
 }
 
 void WorldDynamics::project_outline(const PairFrame& pf, int j, std::vector<Vec2>& out) const {
