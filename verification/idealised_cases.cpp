@@ -13,6 +13,7 @@
 #include "cases/case_library.hpp"
 #include "core/geom/quaternion.hpp"
 #include "core/geom/sphere.hpp"
+#include "core/model/contact_check.hpp"
 #include "core/model/errors.hpp"
 #include "integrators/driver.hpp"
 #include "integrators/registry.hpp"
@@ -48,7 +49,7 @@ constexpr std::array<std::string_view, 13> kPairFields = {
     "strain_s",
     "rotation_rad",  // spin of J minus spin of I about their own radial axes since t = 0
 };
-constexpr std::array<std::string_view, 12> kGlobalColumns = {
+constexpr std::array<std::string_view, 13> kGlobalColumns = {
     "t_s",
     "kinetic_J",
     "bond_J",
@@ -61,6 +62,7 @@ constexpr std::array<std::string_view, 12> kGlobalColumns = {
     "residual_J",
     "ang_momentum_change_kg_m2_s",
     "max_free_speed_m_s",
+    "missed_contacts",  // overlapping pairs with neither a bond nor a candidate (issue 10)
 };
 
 std::string pair_label(const PairId& p) {
@@ -127,7 +129,8 @@ class Recorder {
                 ch(model::Channel::prescribed_work), ch(model::Channel::friction_loss),
                 ch(model::Channel::bond_viscous_loss) + ch(model::Channel::collision_viscous_loss),
                 e.damage_loss_J, (e.total_J() - e0_) - e.inputs_J() + e.losses_J(),
-                (angular_momentum(w, t, y) - l0_).norm(), speed});
+                (angular_momentum(w, t, y) - l0_).norm(), speed,
+                static_cast<double>(model::check_contacts(w, t, y).size())});
     const std::vector<model::ContactRow> contacts = dyn.contact_rows(t, y);
     for (std::size_t k = 0; k < pairs_.size(); ++k) {
       const PairId& p = pairs_[k];
@@ -969,6 +972,109 @@ void evaluate_post_failure(const IdealisedRecord& rec, std::vector<Check>& check
              1e-6 * s.column("damage_loss_J").back(), kKinematic);
 }
 
+// ---- Sect. 3.3 / issue 10: tensile failure with a gap, then a collision of the same pair -------
+
+void evaluate_tension_then_collision(const IdealisedRecord& rec, std::vector<Check>& checks,
+                                     std::vector<Metric>& metrics) {
+  const cases::CaseConfig& c = rec.config;
+  const Series& s = rec.series;
+  const HexPair p = hex_pair(c);
+  const contact::Strength& st = c.params.bond.strength;
+  const double dt = c.time.dt_s;
+  const double v0 = rates(c, 1).velocity_en.x();
+  // eq 5 on the equator: a uniform eastward slope decelerates element 1 by a = g ∂H/∂x.
+  const double a = c.params.planet.gravity_m_s2 * c.slope.uniform.east;
+  const double omega = std::sqrt(p.kn() * p.w() / p.mass_kg());
+  // Bonded phase, m δ'' = −k* w δ − m a from δ = 0, δ' = v0 (eq 9, 15 for a pure opening).
+  const auto delta = [&](double t) {
+    return v0 / omega * std::sin(omega * t) - a / (omega * omega) * (1.0 - std::cos(omega * t));
+  };
+  const auto rate = [&](double t) {
+    return v0 * std::cos(omega * t) - a / omega * std::sin(omega * t);
+  };
+  // Abrupt tensile failure on the first step with k* δ/h > |σ_t| (eq 15, 17).
+  const double delta_t = std::abs(st.tensile_Pa) * p.h / p.kn();
+  int k_fail_ref = 1;
+  while (delta(k_fail_ref * dt) <= delta_t && k_fail_ref * dt < c.time.t_end_s) ++k_fail_ref;
+  const double t_fail_ref = k_fail_ref * dt;
+  const double delta_f = delta(t_fail_ref), v_f = rate(t_fail_ref);
+  // Free phase: δ = δ_f + v_f τ − a τ²/2 closes at τ*; the outlines overlap from the first step
+  // after it.
+  const double t_close = t_fail_ref + (v_f + std::sqrt(v_f * v_f + 2.0 * a * delta_f)) / a;
+  const double t_on_ref = (std::floor(t_close / dt) + 1.0) * dt;
+
+  const PairId pr{0, 1};
+  const model::FailureEvent* ev = event_of(rec.events, pr);
+  checks.push_back(
+      within("failed in tension with nothing to transition",
+             ev && ev->mode == contact::FailureMode::tension && !ev->became_collision ? 0.0 : 1.0,
+             0.0, "k* δ/h passes |σ_t| while the two are apart (eq 17; DESIGN.md item 4)"));
+  checks.push_back(within("failure time − first step with k* δ/h > |σ_t| (s)",
+                          ev ? ev->t_s - t_fail_ref : std::numeric_limits<double>::infinity(),
+                          0.5 * dt,
+                          "abrupt failure on the step past δ_t of the closed-form bonded "
+                          "motion; that step passes δ_t by 4e-4 δ_t, far beyond RK4's error "
+                          "(ω dt)⁵ ~ 1e-8"));
+  const auto t = s.column("t_s");
+  const auto dn = s.column(col(pr, "delta_n_m"));
+  const auto ds = s.column(col(pr, "delta_s_m"));
+  const auto rot = s.column(col(pr, "rotation_rad"));
+  const auto state = s.column(col(pr, "state"));
+  const auto fn = s.column(col(pr, "normal_force_N"));
+  const auto ai = s.column(col(pr, "A_i_m2"));
+  const std::size_t k_fail = ev ? row_at(s, ev->t_s) : t.size() - 1;
+  checks.push_back(above("opening at failure (m, must exceed the limit)", dn[k_fail], 0.0,
+                         "a gap: the outlines do not overlap when the bond fails"));
+  // The geometry alone: two aligned hexagons that shared a side overlap exactly when the
+  // centroid gap has closed (δ_n < 0), as long as they neither shear nor turn.
+  checks.push_back(at_most("largest |δ_s| / s + |rotation|", max_abs(ds) / p.s + max_abs(rot), 1e-9,
+                           "symmetric loading along the centre line: no shear, no torque, "
+                           "rounding of 1e-9 m positions on a 6.4e6 m sphere"));
+  std::size_t k_geo = t.size(), k_force = t.size();
+  for (std::size_t k = k_fail + 1; k < t.size(); ++k) {
+    if (k_geo == t.size() && dn[k] < 0.0) k_geo = k;
+    if (k_force == t.size() && state[k] == 2.0 && fn[k] > 0.0) k_force = k;
+  }
+  const double never = std::numeric_limits<double>::infinity();
+  checks.push_back(within("first step with a collision force − first step the outlines overlap",
+                          k_geo < t.size() && k_force < t.size()
+                              ? static_cast<double>(k_force) - static_cast<double>(k_geo)
+                              : never,
+                          0.0,
+                          "the pair has been a candidate since its bond failed, so the force "
+                          "starts with the overlap, not at a later candidate refresh (issue 10)"));
+  checks.push_back(within("first overlapping step − closed-form onset (s)",
+                          k_geo < t.size() ? t[k_geo] - t_on_ref : never, 0.5 * dt,
+                          "δ_f + v_f τ − a τ²/2 = 0 from the closed-form failure state; the "
+                          "crossing lies 0.96 of a step past a step boundary, and the sphere "
+                          "(O((L/R)²) ≈ 7e-8) and RK4 move it by < 1e-4 s"));
+  if (k_geo < t.size()) {
+    const double d = -dn[k_geo];
+    checks.push_back(within("overlap area at onset / closed form − 1",
+                            ai[k_geo] / p.overlap_m2(d) - 1.0, 1e-4,
+                            "A_i = s δ + δ²/(2√3) (aligned hexagons) with δ ≈ 4e-3 m from the "
+                            "centroids, whose rounding (1e-9 m) is 2.5e-7 of it"));
+  }
+  // Elastic, frictionless and undamped from the failure on: the bond's energy at failure is the
+  // damage loss and the slope's work an input, so the budget closes to the integrator's error.
+  // RK4 is fourth order in the smooth phases (measured 3e-9 of the energy before the contact),
+  // but the contact force's slope jumps within the step of onset and of release: each such
+  // step costs up to k* s (v dt)² ω dt (third order), here 290 J = 2.5e-5 of the kinetic energy.
+  const double v_on = std::sqrt(v_f * v_f + 2.0 * a * delta_f);
+  const double kink = p.kn() * p.s * std::pow(v_on * dt, 2) * omega * dt;
+  const double e0 = 0.5 * p.mass_kg() * v0 * v0;
+  checks.push_back(budget_check(s, 2.0 * kink / e0,
+                                "slope work = kinetic + W_b + W_c + damage loss; two contact "
+                                "kinks of k* s (v dt)² ω dt each (RK4 is third order across a "
+                                "jump of the force's slope), measured 8.4e-6"));
+  add_metric(metrics, c, "failure_time_s", ev ? ev->t_s : 0.0, 0.5 * dt,
+             "quantised to steps; the closed form fixes the step");
+  add_metric(metrics, c, "collision_onset_s", k_force < t.size() ? t[k_force] : 0.0, 0.5 * dt,
+             "quantised to steps; a 1e-5 change of a or v0 moves the onset by ~0.002 s");
+  add_metric(metrics, c, "peak_collision_force_N", max_of(fn), 1e-6 * max_of(fn),
+             "elastic bounce at 0.09 m/s: RK4 error ~1e-8 of the peak");
+}
+
 // ---- the table ---------------------------------------------------------------------------------
 
 constexpr PairId kPair01[] = {{0, 1}};
@@ -1034,6 +1140,9 @@ constexpr std::array kCases = {
     IdealisedCase{"sect3.4-post-failure-weakening", "3.4",
                   "post-failure weakening to D_t, then A_o resets", kPair01, nullptr, "",
                   &evaluate_post_failure},
+    IdealisedCase{"sect3.3-tension-then-collision", "3.3",
+                  "bond broken in tension with a gap, then the same pair collides", kPair01,
+                  nullptr, "", &evaluate_tension_then_collision},
 };
 
 class HookObserver final : public integrators::StepObserver {
@@ -1123,6 +1232,14 @@ IdealisedRun run_idealised(const IdealisedCase& c, const CaseRunner& runner) {
     }
     run.steps = static_cast<std::int64_t>(run.record.series.rows.size()) - 1;
     c.evaluate(run.record, run.checks, run.metrics);
+    // Every case: the brute-force contact check (issue 10) found no overlapping pair without a
+    // bond or a candidate at any step.
+    double missed_steps = 0.0;
+    for (double m : run.record.series.column("missed_contacts")) missed_steps += m > 0.0;
+    run.checks.push_back(at_most("steps with an overlapping pair that has no contact", missed_steps,
+                                 0.0,
+                                 "every overlap needs a bond or a collision candidate, or it "
+                                 "interpenetrates with no force (core/model/contact_check.hpp)"));
   } catch (const RunFault& e) {
     run.failed = true;
     run.failure = std::string("run stopped: ") + e.what();

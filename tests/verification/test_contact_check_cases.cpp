@@ -1,0 +1,88 @@
+// `--check-contacts` (issue 10) on the case library: every shipped case runs, shortened to at most
+// 300 steps, with the brute-force contact check after every step, and none reports an overlapping
+// pair without a bond or a collision candidate. Cases whose data must be generated first (the
+// Bering Strait mesh of `qusi mesh`) are skipped only when that data is missing, and the test
+// names them. The check's own wiring is pinned too: a run whose candidates are dropped stops with
+// a RunFault naming the pair, the time and the area.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <iostream>
+#include <set>
+#include <string>
+
+#include "app/runner.hpp"
+#include "cases/case_library.hpp"
+#include "core/model/errors.hpp"
+
+namespace qusi {
+namespace {
+
+// The shipped cases that need generated data, and the data.
+const std::set<std::string> kNeedsGeneratedData = {"bering-wind"};
+
+TEST(CheckContacts, EveryShippedCasePassesShortened) {
+  int run = 0;
+  std::vector<std::string> skipped;
+  for (const std::string& name : cases::case_names()) {
+    cases::CaseConfig config;
+    try {
+      config = *cases::find_case(name);
+    } catch (const InputError& e) {
+      // Only a case known to need generated data may be skipped, and only for that reason.
+      EXPECT_TRUE(kNeedsGeneratedData.count(name)) << name << ": " << e.what();
+      skipped.push_back(name + " (" + e.what() + ")");
+      continue;
+    }
+    app::RunOptions opt;
+    opt.write_output = false;
+    opt.check_contacts = true;
+    // 300 steps reach the first contacts and failures of most cases (collisions within 2-6 s,
+    // tensile failure at ~17 s of the 0.03 s cases) and keep the O(N²) check affordable.
+    opt.t_end_s = std::min(config.time.t_end_s, 300.0 * config.time.dt_s);
+    try {
+      const app::RunSummary s = app::run_case(config, opt);
+      EXPECT_GT(s.steps, 0) << name;
+      ++run;
+    } catch (const InputError& e) {
+      if (kNeedsGeneratedData.count(name)) {
+        skipped.push_back(name + " (" + e.what() + ")");
+        continue;
+      }
+      ADD_FAILURE() << name << ": bad input: " << e.what();
+    } catch (const RunFault& e) {
+      ADD_FAILURE() << name << ": " << e.what();
+    }
+  }
+  std::cout << "ran " << run << " shipped cases with --check-contacts\n";
+  for (const std::string& s : skipped) std::cout << "skipped: " << s << "\n";
+  // Every case ran but those that need generated data and do not have it.
+  EXPECT_EQ(run + static_cast<int>(skipped.size()), static_cast<int>(cases::case_names().size()));
+  EXPECT_GE(run, static_cast<int>(cases::case_names().size() - kNeedsGeneratedData.size()));
+}
+
+TEST(CheckContacts, ADroppedCandidateStopsTheRunNamingPairTimeAndArea) {
+  cases::CaseConfig config = *cases::find_case("sect3.3-tension-then-collision");
+  app::RunOptions opt;
+  opt.write_output = false;
+  opt.check_contacts = true;
+  // Drop the pair's candidate once the two have met (onset at 183.95 s): the check must see it.
+  opt.on_step = [](model::WorldDynamics& d, double t, const model::Vector&) {
+    if (t > 185.0) d.world().collisions().clear();
+  };
+  try {
+    app::run_case(config, opt);
+    ADD_FAILURE() << "no RunFault";
+  } catch (const RunFault& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("missed contact at t = 185.1 s: element 0 and element 1 overlap by"),
+              std::string::npos)
+        << m;
+  }
+  // Without the check the same run goes on to its end.
+  opt.check_contacts = false;
+  EXPECT_NO_THROW(app::run_case(config, opt));
+}
+
+}  // namespace
+}  // namespace qusi
