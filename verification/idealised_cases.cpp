@@ -1050,10 +1050,11 @@ void evaluate_tension_then_collision(const IdealisedRecord& rec, std::vector<Che
                           "(O((L/R)²) ≈ 7e-8) and RK4 move it by < 1e-4 s"));
   if (k_geo < t.size()) {
     const double d = -dn[k_geo];
-    checks.push_back(within("overlap area at onset / closed form − 1",
-                            ai[k_geo] / p.overlap_m2(d) - 1.0, 1e-4,
-                            "A_i = s δ + δ²/(2√3) (aligned hexagons) with δ ≈ 4e-3 m from the "
-                            "centroids, whose rounding (1e-9 m) is 2.5e-7 of it"));
+    checks.push_back(
+        within("overlap area at onset / closed form − 1", ai[k_geo] / p.overlap_m2(d) - 1.0, 1e-4,
+               "A_i = s δ + δ²/(2√3) (aligned hexagons) with δ ≈ 1.7e-4 m at onset from the "
+               "centroids, whose rounding (1e-9 m) is 6e-6 of it (measured 5e-8, the "
+               "gnomonic O((L/R)²)); a wrong projection or clip is off by far more"));
   }
   // Elastic, frictionless and undamped from the failure on: the bond's energy at failure is the
   // damage loss and the slope's work an input, so the budget closes to the integrator's error.
