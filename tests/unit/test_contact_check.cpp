@@ -206,5 +206,19 @@ TEST(ContactMemory, IdenticalOverlappingElementsAreRefusedInLittleMemory) {
   std::filesystem::remove_all(dir);
 }
 
+// The flag reaches the run: the issue-10 case passes it (exit 0; its pair meets again 184 s in),
+// and `qusi run --help` documents it.
+TEST(ContactCheckCli, RunWithCheckContactsPassesTheTensionThenCollisionCase) {
+  const auto out = std::filesystem::temp_directory_path() /
+                   ("qusi_check_contacts_" + std::to_string(::getpid()) + ".h5");
+  const qusi::testing::CliRun r = qusi::testing::run_qusi(
+      "run sect3.3-tension-then-collision --check-contacts --quiet --overwrite --out '" +
+      out.string() + "'");
+  EXPECT_EQ(r.code, 0) << r.err;
+  std::filesystem::remove(out);
+  const qusi::testing::CliRun help = qusi::testing::run_qusi("run --help");
+  EXPECT_NE(help.out.find("--check-contacts"), std::string::npos) << help.out;
+}
+
 }  // namespace
 }  // namespace qusi::model
