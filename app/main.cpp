@@ -1,6 +1,7 @@
 // qusi: the command-line program. Parses arguments, dispatches to one subcommand, maps errors to
 // exit codes (app/exit_codes.hpp). Each subcommand lives in its own cmd_*.cpp.
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <exception>
 #include <iostream>
 
@@ -11,6 +12,10 @@
 
 int main(int argc, char** argv) {
   using namespace qusi::app;
+  // A file-size limit (ulimit -f) is then a write that fails with EFBIG, which every writer
+  // reports like a full disk (exit code 3, nothing half-written), instead of SIGXFSZ killing
+  // the process at an arbitrary point of a write.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"qusi: the QuSI-DEM sea-ice discrete element testbed", "qusi"};
   app.footer(kExitCodeHelp);
   app.require_subcommand(0, 1);

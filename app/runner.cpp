@@ -30,8 +30,6 @@ extern "C" void on_stop_signal(int) {
 
 // For the duration of a run: SIGINT (Ctrl-C), SIGTERM (kill, a batch system's time limit) and
 // SIGHUP end the run cleanly at the end of the current step, with the state at that step saved.
-// SIGXFSZ (a file-size limit) is ignored, so that hitting the limit is a failed write that the
-// writer reports like a full disk, instead of killing the process half-way through a frame.
 class InterruptGuard {
  public:
   InterruptGuard() {
@@ -40,14 +38,9 @@ class InterruptGuard {
     sa.sa_handler = on_stop_signal;
     sigemptyset(&sa.sa_mask);
     for (std::size_t k = 0; k < kStop.size(); ++k) sigaction(kStop[k], &sa, &previous_[k]);
-    struct sigaction ignore {};
-    ignore.sa_handler = SIG_IGN;
-    sigemptyset(&ignore.sa_mask);
-    sigaction(SIGXFSZ, &ignore, &previous_xfsz_);
   }
   ~InterruptGuard() {
     for (std::size_t k = 0; k < kStop.size(); ++k) sigaction(kStop[k], &previous_[k], nullptr);
-    sigaction(SIGXFSZ, &previous_xfsz_, nullptr);
   }
   InterruptGuard(const InterruptGuard&) = delete;
   InterruptGuard& operator=(const InterruptGuard&) = delete;
@@ -55,7 +48,6 @@ class InterruptGuard {
  private:
   static constexpr std::array<int, 3> kStop = {SIGINT, SIGTERM, SIGHUP};
   std::array<struct sigaction, 3> previous_{};
-  struct sigaction previous_xfsz_ {};
 };
 
 class Progress {
@@ -289,7 +281,8 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
     progress.finish();
     if (writer && !writer->broken() && rec.last_step_ > rec.last_frame_step_ &&
         rec.last_step_ >= 0) {
-      writer->write_frame(rec.last_step_, rec.last_t_, y, dyn, stepper->save_state());
+      writer->write_frame(rec.last_step_, rec.last_t_, y, dyn, stepper->save_state(),
+                          model::FrameKind::stop);
     }
     throw;
   }
@@ -298,9 +291,20 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
   summary.steps = result.steps;
   summary.t_end_s = result.t_s;
   summary.rhs_evaluations = result.rhs_evaluations;
-  if (rec.last_energy_step_ != result.steps) rec.record_energy(result.steps, result.t_s, y);
-  if (writer && rec.last_frame_step_ != result.steps) {
-    writer->write_frame(result.steps, result.t_s, y, dyn, stepper->save_state());
+  // A run that reached t_end ends with an energy row and a frame there, as every run of the case
+  // does. An interrupted one saves its state in a stop frame, off the output schedule (and no
+  // energy row off the schedule), which a restart from it replaces: the restarted file is then
+  // bitwise the file of the run that was never interrupted.
+  if (result.stopped_by_observer) {
+    if (writer && rec.last_frame_step_ != result.steps) {
+      writer->write_frame(result.steps, result.t_s, y, dyn, stepper->save_state(),
+                          model::FrameKind::stop);
+    }
+  } else {
+    if (rec.last_energy_step_ != result.steps) rec.record_energy(result.steps, result.t_s, y);
+    if (writer && rec.last_frame_step_ != result.steps) {
+      writer->write_frame(result.steps, result.t_s, y, dyn, stepper->save_state());
+    }
   }
   if (writer) {
     writer->write_events(world);

@@ -40,7 +40,8 @@ constexpr const char* kFrameSeries[] = {"frames/t_s",
                                         "contacts/frame_start",
                                         "restart/bond_start",
                                         "restart/memory_start",
-                                        "restart/stepper_start"};
+                                        "restart/stepper_start",
+                                        "frames/kind"};
 struct Block {
   const char* start;
   std::vector<const char*> data;
@@ -108,6 +109,7 @@ std::size_t complete_frames(const h5::File& f, std::int64_t format_version) {
   const std::size_t n = format_version >= 2 ? f.open_dataset("frames/complete").rows()
                                             : f.open_dataset("frames/t_s").rows();
   for (const char* d : kFrameSeries) {
+    if (format_version < 2 && std::string_view(d) == "frames/kind") continue;  // new in 2
     const std::size_t rows = f.open_dataset(d).rows();
     if (rows < n) {
       throw InputError(where(f, d) + ": " + std::to_string(rows) + " rows for " +
@@ -312,6 +314,11 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
   f.create_extensible("frames/y", DType::f64, {static_cast<std::size_t>(m.size)}, fo);
   f.create_extensible("frames/damage_loss_J", DType::f64, {}, fo);
   f.create_extensible("frames/complete", DType::i64, {}, fo);
+  f.create_extensible("frames/kind", DType::u8, {}, fo);
+  f.open_dataset("frames/kind")
+      .write_attribute("names",
+                       "0 scheduled, 1 stop (the state where a run was interrupted or faulted, "
+                       "replaced by a restart from it)");
   f.open_dataset("frames/complete")
       .write_attribute("meaning",
                        "step of each complete frame, written after the frame's other data is on "
@@ -382,10 +389,13 @@ RunWriter::RunWriter(const std::filesystem::path& path, const RestartPoint& r)
                        ": written in format_version 1, which cannot be appended to safely; "
                        "run the case again to restart from it");
     }
-    const auto keep = static_cast<std::size_t>(r.frame + 1);
+    // A stop frame is replaced by the run that continues from it; a scheduled one is kept.
+    const bool replace = r.kind == FrameKind::stop;
+    const auto keep = static_cast<std::size_t>(replace ? r.frame : r.frame + 1);
     const std::size_t frames = complete_frames(f, 2);
     for (const Block& bl : blocks()) {
-      const std::size_t end = block_rows(f, bl, static_cast<std::size_t>(r.frame), frames).second;
+      const auto rows = block_rows(f, bl, static_cast<std::size_t>(r.frame), frames);
+      const std::size_t end = replace ? rows.first : rows.second;
       for (const char* d : bl.data) f.open_dataset(d).resize_rows(end);
     }
     for (const char* d : kFrameSeries) f.open_dataset(d).resize_rows(keep);
@@ -412,14 +422,14 @@ RunWriter::RunWriter(const std::filesystem::path& path, const RestartPoint& r)
   m.size = static_cast<int>(f.open_dataset("frames/y").shape().at(1));
   m.frame_opts = {1, 0};
   m.row_opts = {512, 0};
-  frames_ = r.frame + 1;
+  frames_ = r.kind == FrameKind::stop ? r.frame : r.frame + 1;
   events_base_ = r.events;
 }
 
 RunWriter::~RunWriter() = default;
 
 void RunWriter::write_frame(std::int64_t step, double t, const Vector& y, WorldDynamics& dynamics,
-                            std::span<const double> stepper_state) {
+                            std::span<const double> stepper_state, FrameKind kind) {
   Impl& m = *impl_;
   // A write that fails half-way can leave HDF5 metadata pointing at data that never reached the
   // disk (libhdf5 goes on flushing after a failed write), which SWMR's ordering cannot cover.
@@ -440,14 +450,15 @@ void RunWriter::write_frame(std::int64_t step, double t, const Vector& y, WorldD
   }
   std::error_code ec;
   const std::uintmax_t before = std::filesystem::file_size(m.path, ec);
-  writing(m.path, m.broken, [&] { write_frame_data(step, t, y, dynamics, stepper_state); });
+  writing(m.path, m.broken, [&] { write_frame_data(step, t, y, dynamics, stepper_state, kind); });
   const std::uintmax_t after = std::filesystem::file_size(m.path, ec);
   if (!ec && after > before)
     m.largest_frame_bytes = std::max(m.largest_frame_bytes, after - before);
 }
 
 void RunWriter::write_frame_data(std::int64_t step, double t, const Vector& y,
-                                 WorldDynamics& dynamics, std::span<const double> stepper_state) {
+                                 WorldDynamics& dynamics, std::span<const double> stepper_state,
+                                 FrameKind kind) {
   Impl& m = *impl_;
   const World& world = dynamics.world();
   const double radius = world.params().planet.radius_m;
@@ -535,6 +546,8 @@ void RunWriter::write_frame_data(std::int64_t step, double t, const Vector& y,
   write_events_data(world);
   const auto ev = static_cast<std::int64_t>(events_base_ + events_written_);
   m.ds("restart/events").append(std::span<const std::int64_t>(&ev, 1));
+  const auto kind_v = static_cast<std::uint8_t>(kind);
+  m.ds("frames/kind").append(std::span<const std::uint8_t>(&kind_v, 1));
   // The commit record goes last, after everything above is on disk: a frame without it (a run
   // killed or out of disk space half-way through the frame) is not used by any reader.
   m.file.flush();
@@ -648,6 +661,15 @@ RestartPoint read_restart(const std::filesystem::path& path, std::int64_t frame)
   const auto y = f.open_dataset("frames/y").read_rows<double>(k, k + 1).values;
   r.y = Eigen::Map<const Vector>(y.data(), static_cast<Eigen::Index>(y.size()));
   r.damage_loss_J = f.open_dataset("frames/damage_loss_J").read_rows<double>(k, k + 1).values[0];
+  if (version >= 2) {
+    const std::uint8_t kind =
+        f.open_dataset("frames/kind").read_rows<std::uint8_t>(k, k + 1).values[0];
+    if (kind > 1) {
+      throw InputError(where(f, "frames/kind") + ": frame " + std::to_string(k) + " is " +
+                       std::to_string(kind) + "; allowed: 0 (scheduled) or 1 (stop)");
+    }
+    r.kind = static_cast<FrameKind>(kind);
+  }
   const std::int64_t events =
       f.open_dataset("restart/events").read_rows<std::int64_t>(k, k + 1).values[0];
   std::size_t event_rows = f.open_dataset(kEventSeries[0]).rows();

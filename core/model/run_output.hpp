@@ -33,6 +33,11 @@
 
 namespace qusi::model {
 
+/// Why a frame was written: on the output schedule (every interval_s, the first and the last
+/// step), or to save the state where a run stopped early (interrupted, or a fault). A restart
+/// from a stop frame replaces it; one from a scheduled frame continues after it.
+enum class FrameKind : std::uint8_t { scheduled = 0, stop = 1 };
+
 struct RunMetadata {
   std::string case_name;
   std::string integrator;
@@ -50,6 +55,7 @@ struct RestartPoint {
   std::vector<double> stepper_state;
   double damage_loss_J = 0.0;
   std::size_t events = 0;  ///< failure events logged up to this frame
+  FrameKind kind = FrameKind::scheduled;
 };
 
 class RunWriter {
@@ -66,7 +72,7 @@ class RunWriter {
   RunWriter& operator=(const RunWriter&) = delete;
 
   void write_frame(std::int64_t step, double t, const Vector& y, WorldDynamics& dynamics,
-                   std::span<const double> stepper_state);
+                   std::span<const double> stepper_state, FrameKind kind = FrameKind::scheduled);
   /// Energy-budget row: residual = (E − E0) − inputs + losses.
   void write_energy(std::int64_t step, double t, const EnergySnapshot& e, double residual_J);
   /// Append failure events logged since the last call.
@@ -79,7 +85,7 @@ class RunWriter {
  private:
   void create_layout(const RunMetadata& meta, const World& world, int deflate_level);
   void write_frame_data(std::int64_t step, double t, const Vector& y, WorldDynamics& dynamics,
-                        std::span<const double> stepper_state);
+                        std::span<const double> stepper_state, FrameKind kind);
   void write_energy_data(std::int64_t step, double t, const EnergySnapshot& e, double residual_J);
   void write_events_data(const World& world);
 
