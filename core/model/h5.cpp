@@ -893,7 +893,11 @@ File File::open_read_only(const std::filesystem::path& file) {
   return File(Handle(id), name, true);
 }
 
-File File::open_read_write(const std::filesystem::path& file, bool clear_status_flags) {
+namespace {
+
+// Open for writing with the 1.10-format access properties (what SWMR files need).
+hid_t open_for_writing(const std::filesystem::path& file, unsigned flags, bool clear_status_flags,
+                       const char* what) {
   silence_hdf5();
   const std::string name = file.string();
   const std::string root = "/";
@@ -906,20 +910,21 @@ File File::open_read_write(const std::filesystem::path& file, bool clear_status_
     check(H5Pset(fapl.get(), "clear_status_flags", &clear), w,
           "cannot ask HDF5 to clear the file's status flags");
   }
-  Handle id(check(H5Fopen(name.c_str(), H5F_ACC_RDWR, fapl.get()), w, "cannot open the file"));
-  return File(std::move(id), name, false);
+  return check(H5Fopen(name.c_str(), flags, fapl.get()), w, what);
+}
+
+}  // namespace
+
+File File::open_read_write(const std::filesystem::path& file, bool clear_status_flags) {
+  return File(
+      Handle(open_for_writing(file, H5F_ACC_RDWR, clear_status_flags, "cannot open the file")),
+      file.string(), false);
 }
 
 File File::open_swmr_append(const std::filesystem::path& file) {
-  silence_hdf5();
-  const std::string name = file.string();
-  const std::string root = "/";
-  const Where w{name, root};
-  check_openable(file, w);
-  const Handle fapl = access_plist(Format::swmr, w);
-  Handle id(check(H5Fopen(name.c_str(), H5F_ACC_RDWR | H5F_ACC_SWMR_WRITE, fapl.get()), w,
-                  "cannot open the file for SWMR appending"));
-  return File(std::move(id), name, false);
+  return File(Handle(open_for_writing(file, H5F_ACC_RDWR | H5F_ACC_SWMR_WRITE, false,
+                                      "cannot open the file for SWMR appending")),
+              file.string(), false);
 }
 
 void File::start_swmr_write() {
