@@ -74,15 +74,21 @@ def main(argv):
     u = evaluate(args.u, "u", lon3, lat3, t3)
     v = evaluate(args.v, "v", lon3, lat3, t3)
 
+    # Every string attribute is fixed-length (numpy "S"): the reader refuses variable-length
+    # strings, which live in the file's global heap, where a corrupt reference crashes libhdf5
+    # (docs/forcing-format.md).
+    def text(value):
+        return np.bytes_(value.encode("utf-8"))
+
     with h5py.File(args.out, "w") as f:
-        f.create_dataset("lon_deg", data=lon).attrs["units"] = "degrees_east"
-        f.create_dataset("lat_deg", data=lat).attrs["units"] = "degrees_north"
-        f.create_dataset("time_s", data=time).attrs["units"] = "s"
+        f.create_dataset("lon_deg", data=lon).attrs["units"] = text("degrees_east")
+        f.create_dataset("lat_deg", data=lat).attrs["units"] = text("degrees_north")
+        f.create_dataset("time_s", data=time).attrs["units"] = text("s")
         for name, values, expression in (("u", u, args.u), ("v", v, args.v)):
             ds = f.create_dataset(name, data=values)
-            ds.attrs["units"] = UNITS[args.quantity]
-            ds.attrs["expression"] = expression
-        f.attrs["generator"] = "scripts/make_forcing_file.py"
+            ds.attrs["units"] = text(UNITS[args.quantity])
+            ds.attrs["expression"] = text(expression)
+        f.attrs["generator"] = text("scripts/make_forcing_file.py")
     return 0
 
 

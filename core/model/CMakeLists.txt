@@ -1,5 +1,5 @@
 qusi_library(qusi_core
-  SOURCES element.cpp element_file.cpp bond_detection.cpp h5.cpp forcing_field.cpp broad_phase.cpp
+  SOURCES element.cpp element_file.cpp bond_detection.cpp h5.cpp h5_fixed_string.cpp forcing_field.cpp broad_phase.cpp
           world.cpp world_dynamics.cpp run_output.cpp toml_util.cpp
           ${QUSI_VERSION_FILE}
   DEPS qusi_geom qusi_contact

@@ -1,6 +1,7 @@
 #include "core/model/forcing_field.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <utility>
@@ -8,6 +9,7 @@
 #include "core/geom/sphere.hpp"
 #include "core/model/errors.hpp"
 #include "core/model/h5.hpp"
+#include "core/model/h5_fixed_string.hpp"
 
 namespace qusi::model {
 
@@ -293,32 +295,61 @@ GriddedField load_gridded_field(const std::filesystem::path& file, FieldQuantity
   const h5::File f = h5::File::open_read_only(file);
   const std::string name = file.string();
   const DataCheck check{name};
-  GridData data;
-  data.lon_deg = f.read<double>("/lon_deg", 1).values;
-  data.lat_deg = f.read<double>("/lat_deg", 1).values;
-  data.time_s = f.read<double>("/time_s", 1).values;
-  const h5::Shape expected{data.time_s.size(), data.lat_deg.size(), data.lon_deg.size()};
-  for (const char* component : {"/u", "/v"}) {
-    const h5::Dataset ds = f.open_dataset(component);
-    h5::Array<double> values = ds.read<double>(3);
-    if (values.shape != expected) {
-      const auto text = [](const h5::Shape& s) {
-        return "[" + std::to_string(s[0]) + ", " + std::to_string(s[1]) + ", " +
-               std::to_string(s[2]) + "]";
-      };
-      check.fail(component, "has shape " + text(values.shape) +
-                                "; [time_s, lat_deg, lon_deg] needs " + text(expected));
+  const auto text = [](const h5::Shape& s) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < s.size(); ++i) out += (i > 0 ? ", " : "") + std::to_string(s[i]);
+    return out + "]";
+  };
+  // Every shape is checked against the others and against the limits before a value is read or
+  // a byte allocated: a file may declare dimensions far larger than its data (or than memory).
+  const auto axis_dataset = [&](const char* path, std::size_t min_size) {
+    h5::Dataset ds = f.open_dataset(path);
+    const h5::Shape shape = ds.shape();
+    const std::string allowed = "a 1-D dataset of " + std::to_string(min_size) + " to " +
+                                std::to_string(GridLimits::kMaxAxisNodes) + " values";
+    if (shape.size() != 1) check.fail(path, "has shape " + text(shape) + "; allowed: " + allowed);
+    if (shape[0] < min_size || shape[0] > GridLimits::kMaxAxisNodes) {
+      check.fail(path, "has " + std::to_string(shape[0]) + " values; allowed: " + allowed);
     }
-    const std::string units = ds.read_attribute<std::string>("units");
+    return ds;
+  };
+  const h5::Dataset lon = axis_dataset("/lon_deg", 2);
+  const h5::Dataset lat = axis_dataset("/lat_deg", 2);
+  const h5::Dataset time = axis_dataset("/time_s", 1);
+  const h5::Shape expected{time.rows(), lat.rows(), lon.rows()};
+  // Each factor is at most kMaxAxisNodes (1e6), so the products cannot overflow 64 bits.
+  const std::size_t grid_values = expected[0] * expected[1] * expected[2];
+  if (grid_values > GridLimits::kMaxGridValues) {
+    check.fail("/u", "[time_s, lat_deg, lon_deg] = " + text(expected) + " needs " +
+                         std::to_string(grid_values) + " values per component; allowed: at most " +
+                         std::to_string(GridLimits::kMaxGridValues));
+  }
+  const std::string units_allowed =
+      quantity == FieldQuantity::velocity ? "'m s-1' or 'm/s'" : "'1'";
+  std::array<h5::Dataset, 2> components;
+  for (std::size_t c = 0; c < 2; ++c) {
+    const char* path = c == 0 ? "/u" : "/v";
+    components[c] = f.open_dataset(path);
+    const h5::Shape shape = components[c].shape();
+    if (shape != expected) {
+      check.fail(path, "has rank " + std::to_string(shape.size()) + " and shape " + text(shape) +
+                           "; [time_s, lat_deg, lon_deg] needs rank 3 and shape " + text(expected));
+    }
+    const std::string units =
+        h5::read_fixed_string_attribute(components[c], "units", GridLimits::kMaxUnitsBytes);
     const bool ok =
         quantity == FieldQuantity::velocity ? (units == "m s-1" || units == "m/s") : units == "1";
     if (!ok) {
-      check.fail(component, "attribute 'units' is '" + units + "'; a " +
-                                std::string(to_string(quantity)) + " field needs " +
-                                (quantity == FieldQuantity::velocity ? "'m s-1' or 'm/s'" : "'1'"));
+      check.fail(path, "attribute 'units' is '" + units + "'; a " +
+                           std::string(to_string(quantity)) + " field needs " + units_allowed);
     }
-    (component[1] == 'u' ? data.u : data.v) = std::move(values.values);
   }
+  GridData data;
+  data.lon_deg = lon.read<double>(1).values;
+  data.lat_deg = lat.read<double>(1).values;
+  data.time_s = time.read<double>(1).values;
+  data.u = components[0].read<double>(3).values;
+  data.v = components[1].read<double>(3).values;
   return GriddedField(std::move(data), name, std::move(label));
 }
 

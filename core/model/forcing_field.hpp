@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -163,9 +164,25 @@ class GriddedField final : public FieldSource {
   std::string label_;
 };
 
-/// Read a gridded field from an HDF5 file (layout in docs/forcing-format.md). The `units`
-/// attribute of /u and /v must match the quantity ("m s-1" or "m/s" for a velocity, "1" for a
-/// slope). Errors name the file and the dataset.
+/// Limits of a gridded forcing file (docs/forcing-format.md), checked on the declared shapes
+/// before anything is read.
+struct GridLimits {
+  /// Nodes per axis: 1e6 longitudes is a 40 m spacing round the equator, 1e6 records an hourly
+  /// series of 114 years; no forcing grid needs more, and the bound keeps every product below.
+  static constexpr std::size_t kMaxAxisNodes = 1'000'000;
+  /// Values per component (nt·nlat·nlon): the whole field is held in memory, interleaved, so a
+  /// file at the limit needs 4 GiB for the field and as much again while it is read. 2^28 holds
+  /// a global 0.25° grid (1440 × 721) with 258 hourly records.
+  static constexpr std::size_t kMaxGridValues = std::size_t{1} << 28;
+  /// The `units` attribute: a fixed-length string of at most this many bytes.
+  static constexpr std::size_t kMaxUnitsBytes = 64;
+};
+
+/// Read a gridded field from an HDF5 file (layout in docs/forcing-format.md). Shapes are checked
+/// against each other and GridLimits before any value is read. The `units` attribute of /u and
+/// /v must be a fixed-length string (variable-length strings are refused unread) matching the
+/// quantity ("m s-1" or "m/s" for a velocity, "1" for a slope). Errors name the file and the
+/// dataset.
 GriddedField load_gridded_field(const std::filesystem::path& file, FieldQuantity quantity,
                                 std::string label);
 

@@ -8,8 +8,29 @@
 #include "contact/stiffness.hpp"
 #include "core/geom/quaternion.hpp"
 #include "core/model/broad_phase.hpp"
+#include "core/model/errors.hpp"
 
 namespace qusi::model {
+
+void check_forcing_coverage(const WorldSpec& spec) {
+  const std::size_t n = spec.elements.size();
+  for (std::size_t e = 0; e < n; ++e) {
+    const Element& el = spec.elements[e];
+    const Motion m = e < spec.motion.size()          ? spec.motion[e]
+                     : el.kind == ElementKind::coast ? Motion::fixed
+                                                     : Motion::free;
+    if (m != Motion::free) continue;
+    const Vec3 centroid = el.attitude0 * Vec3::UnitZ();
+    for (const ForcingField* f : {&spec.forcing.wind, &spec.forcing.ocean, &spec.forcing.slope}) {
+      try {
+        (void)f->sample_en(centroid, 0.0);
+      } catch (const InputError& err) {
+        throw InputError("element " + std::to_string(e) + " (initial centroid): " + err.what() +
+                         "; allowed: every free element inside each gridded forcing field's box");
+      }
+    }
+  }
+}
 
 const char* to_string(Channel c) noexcept {
   switch (c) {

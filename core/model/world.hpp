@@ -101,6 +101,13 @@ struct WorldSpec {
   double nominal_dt_s = 0.0;  ///< step length, used as the friction cap time when unset
 };
 
+/// Checks, before a run starts (and so before any output exists), that every forcing field can
+/// be sampled at the initial centroid of every free element (the only ones the dynamics samples
+/// forcing for): a gridded field that is not periodic refuses points outside its lon/lat box.
+/// Throws qusi::InputError naming the element, its index, the field and the grid's extent.
+/// Elements that drift out of the box later are refused when they get there.
+void check_forcing_coverage(const WorldSpec& spec);
+
 class World {
  public:
   explicit World(WorldSpec spec);

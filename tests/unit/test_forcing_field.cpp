@@ -17,6 +17,7 @@
 #include "core/model/errors.hpp"
 #include "core/model/forcing_field.hpp"
 #include "core/model/h5.hpp"
+#include "core/model/h5_fixed_string.hpp"
 #include "tests/support/errors.hpp"
 
 namespace qusi::model {
@@ -96,8 +97,8 @@ class ForcingFileTest : public ::testing::Test {
     f.write_dataset("lat_deg", d.lat_deg, {d.lat_deg.size()});
     f.write_dataset("time_s", d.time_s, {d.time_s.size()});
     const h5::Shape shape{d.time_s.size(), d.lat_deg.size(), d.lon_deg.size()};
-    f.write_dataset("u", d.u, shape).write_attribute("units", "m s-1");
-    f.write_dataset("v", d.v, shape).write_attribute("units", "m/s");
+    h5::write_fixed_string_attribute(f.write_dataset("u", d.u, shape), "units", "m s-1");
+    h5::write_fixed_string_attribute(f.write_dataset("v", d.v, shape), "units", "m/s");
     if (edit) edit(f);
     return p;
   }
@@ -427,15 +428,15 @@ TEST_F(ForcingFileTest, BadFilesNameTheFileAndTheDataset) {
     return input_error_of([&] { (void)load_gridded_field(p, FieldQuantity::velocity, "w"); });
   };
   const std::string transposed = spoil("transposed.h5", [&](h5::File& f) {
-    f.write_dataset("u", good.u, {2, 3, 2}).write_attribute("units", "m s-1");
-    f.write_dataset("v", good.v, {2, 2, 3}).write_attribute("units", "m s-1");
+    h5::write_fixed_string_attribute(f.write_dataset("u", good.u, {2, 3, 2}), "units", "m s-1");
+    h5::write_fixed_string_attribute(f.write_dataset("v", good.v, {2, 2, 3}), "units", "m s-1");
   });
   EXPECT_NE(transposed.find("transposed.h5"), std::string::npos) << transposed;
   EXPECT_NE(transposed.find("/u"), std::string::npos) << transposed;
   EXPECT_NE(transposed.find("[2, 3, 2]"), std::string::npos) << transposed;
   EXPECT_NE(transposed.find("[2, 2, 3]"), std::string::npos) << transposed;
   const std::string flat = spoil("flat.h5", [&](h5::File& f) {
-    f.write_dataset("u", good.u, {2, 6}).write_attribute("units", "m s-1");
+    h5::write_fixed_string_attribute(f.write_dataset("u", good.u, {2, 6}), "units", "m s-1");
   });
   EXPECT_NE(flat.find("/u"), std::string::npos) << flat;
   EXPECT_NE(flat.find("rank"), std::string::npos) << flat;
@@ -446,8 +447,8 @@ TEST_F(ForcingFileTest, BadFilesNameTheFileAndTheDataset) {
   EXPECT_NE(no_units.find("/u"), std::string::npos) << no_units;
   EXPECT_NE(no_units.find("'units'"), std::string::npos) << no_units;
   const std::string km_h = spoil("km_h.h5", [&](h5::File& f) {
-    f.write_dataset("u", good.u, {2, 2, 3}).write_attribute("units", "m s-1");
-    f.write_dataset("v", good.v, {2, 2, 3}).write_attribute("units", "km/h");
+    h5::write_fixed_string_attribute(f.write_dataset("u", good.u, {2, 2, 3}), "units", "m s-1");
+    h5::write_fixed_string_attribute(f.write_dataset("v", good.v, {2, 2, 3}), "units", "km/h");
   });
   EXPECT_NE(km_h.find("/v"), std::string::npos) << km_h;
   EXPECT_NE(km_h.find("km/h"), std::string::npos) << km_h;
@@ -455,7 +456,7 @@ TEST_F(ForcingFileTest, BadFilesNameTheFileAndTheDataset) {
   EXPECT_NE(no_u.find("no_u.h5"), std::string::npos) << no_u;
   EXPECT_NE(no_u.find("/u"), std::string::npos) << no_u;
   const std::string no_v = spoil("no_v.h5", [&](h5::File& f) {
-    f.write_dataset("u", good.u, {2, 2, 3}).write_attribute("units", "m s-1");
+    h5::write_fixed_string_attribute(f.write_dataset("u", good.u, {2, 2, 3}), "units", "m s-1");
   });
   EXPECT_NE(no_v.find("no_v.h5"), std::string::npos) << no_v;
   EXPECT_NE(no_v.find("/v"), std::string::npos) << no_v;
@@ -463,8 +464,8 @@ TEST_F(ForcingFileTest, BadFilesNameTheFileAndTheDataset) {
 
   // A slope file declares units "1" and loads as a slope.
   const fs::path slope = write("slope.h5", good, [](h5::File& f) {
-    f.open_dataset("u").write_attribute("units", "1");
-    f.open_dataset("v").write_attribute("units", "1");
+    h5::write_fixed_string_attribute(f.open_dataset("u"), "units", "1");
+    h5::write_fixed_string_attribute(f.open_dataset("v"), "units", "1");
   });
   EXPECT_EQ(load_gridded_field(slope, FieldQuantity::slope, "slope").time_count(), 2u);
 }
@@ -672,6 +673,100 @@ TEST(ForcingField, NamesRoundTrip) {
   }
   EXPECT_FALSE(field_kind_from_string("Uniform").has_value());
   EXPECT_FALSE(eddy_sense_from_string("ccw").has_value());
+}
+
+// Issue 10: declared shapes are checked against each other and the limits before any value is
+// read or allocated. Extensible datasets resized far beyond their data cost no disk space, so
+// each file below is small although it declares gigabytes; an unchecked reader would allocate
+// (std::bad_alloc) or read them in full before refusing them.
+TEST_F(ForcingFileTest, HugeDeclaredShapesAreRefusedBeforeReading) {
+  const GridData good = {{0.0, 1.0, 2.0},
+                         {10.0, 11.0},
+                         {0.0, 60.0},
+                         std::vector<double>(12, 1.0),
+                         std::vector<double>(12, 2.0)};
+  const auto load = [](const fs::path& p) {
+    return input_error_of([&] { (void)load_gridded_field(p, FieldQuantity::velocity, "w"); });
+  };
+  // An axis of 2^40 values (8 TiB as doubles).
+  {
+    const fs::path p = dir_ / "huge_time.h5";
+    h5::File f = h5::File::create(p);
+    f.write_dataset("lon_deg", good.lon_deg, {3});
+    f.write_dataset("lat_deg", good.lat_deg, {2});
+    f.create_extensible("time_s", h5::DType::f64, {}).resize_rows(std::size_t{1} << 40);
+    f.close();
+    const std::string m = load(p);
+    EXPECT_NE(m.find("huge_time.h5"), std::string::npos) << m;
+    EXPECT_NE(m.find("/time_s"), std::string::npos) << m;
+    EXPECT_NE(m.find("has 1099511627776 values; allowed: a 1-D dataset of 1 to 1000000"),
+              std::string::npos)
+        << m;
+  }
+
+  // Axes each within the limit whose product is not: 1048576 x 21 x 31 (5.4 GB per component).
+  {
+    const fs::path p = dir_ / "huge_grid.h5";
+    h5::File f = h5::File::create(p);
+    f.write_dataset("lon_deg", std::vector<double>(31, 0.0), {31});
+    f.write_dataset("lat_deg", std::vector<double>(21, 0.0), {21});
+    f.create_extensible("time_s", h5::DType::f64, {}).resize_rows(1048576);
+    f.create_extensible("u", h5::DType::f64, {21, 31}).resize_rows(1048576);
+    f.create_extensible("v", h5::DType::f64, {21, 31}).resize_rows(1048576);
+    f.close();
+    const std::string m = load(p);
+    EXPECT_NE(m.find("[1048576, 21, 31] needs 682622976 values per component; allowed: at most "
+                     "268435456"),
+              std::string::npos)
+        << m;
+  }
+  // A /u of 1048576 x 2 x 3 with small axes: refused by its shape, unread.
+  {
+    const fs::path p = dir_ / "long_u2.h5";
+    h5::File f = h5::File::create(p);
+    f.write_dataset("lon_deg", good.lon_deg, {3});
+    f.write_dataset("lat_deg", good.lat_deg, {2});
+    f.write_dataset("time_s", good.time_s, {2});
+    h5::Dataset u = f.create_extensible("u", h5::DType::f64, {2, 3});
+    u.resize_rows(1048576);
+    h5::write_fixed_string_attribute(u, "units", "m s-1");
+    h5::write_fixed_string_attribute(f.write_dataset("v", good.v, {2, 2, 3}), "units", "m s-1");
+    f.close();
+    const std::string m = load(p);
+    EXPECT_NE(m.find("/u"), std::string::npos) << m;
+    EXPECT_NE(m.find("shape [1048576, 2, 3]"), std::string::npos) << m;
+    EXPECT_NE(m.find("needs rank 3 and shape [2, 2, 3]"), std::string::npos) << m;
+  }
+}
+
+// The units attribute must be a short fixed-length string; a variable-length one (which libhdf5
+// reads through the global heap, crashing on a corrupt reference) is refused without reading.
+TEST_F(ForcingFileTest, UnitsMustBeAShortFixedLengthString) {
+  const GridData good = {{0.0, 1.0, 2.0},
+                         {10.0, 11.0},
+                         {0.0, 60.0},
+                         std::vector<double>(12, 1.0),
+                         std::vector<double>(12, 2.0)};
+  const auto load = [](const fs::path& p) {
+    return input_error_of([&] { (void)load_gridded_field(p, FieldQuantity::velocity, "w"); });
+  };
+  const std::string vlen = load(write("vlen.h5", good, [](h5::File& f) {
+    f.open_dataset("v").write_attribute("units", "m s-1");  // the adapter writes variable-length
+  }));
+  EXPECT_NE(vlen.find("vlen.h5"), std::string::npos) << vlen;
+  EXPECT_NE(vlen.find("/v, attribute 'units': is a variable-length string; allowed: a scalar "
+                      "fixed-length string of at most 64 bytes"),
+            std::string::npos)
+      << vlen;
+  const std::string number = load(write(
+      "number.h5", good, [](h5::File& f) { f.open_dataset("u").write_attribute("units", 1.0); }));
+  EXPECT_NE(number.find("/u, attribute 'units': is not a string"), std::string::npos) << number;
+  const std::string long_units = load(write("long.h5", good, [](h5::File& f) {
+    h5::write_fixed_string_attribute(f.open_dataset("u"), "units", std::string(65, 'm'));
+  }));
+  EXPECT_NE(long_units.find("is a string of 65 bytes"), std::string::npos) << long_units;
+  // The fixture's own layout (fixed-length, both spellings of m/s) reads back.
+  EXPECT_EQ(load_gridded_field(write("ok.h5", good), FieldQuantity::velocity, "w").lat_count(), 2u);
 }
 
 // scripts/make_forcing_file.py (run with Debian's python3, a declared dependency) writes a file
