@@ -1,16 +1,28 @@
 #include "cases/builders.hpp"
 
 #include <array>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <optional>
+#include <string>
 
 #include "cases/lattice.hpp"
 #include "core/geom/quaternion.hpp"
 #include "core/geom/sphere.hpp"
 #include "core/model/errors.hpp"
+#include "core/model/limits.hpp"
 
 namespace qusi::cases {
 
 namespace {
+
+// Shortest round-trip decimal form of a number, for messages.
+std::string shortest(double value) {
+  std::array<char, 32> buf{};
+  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), value);
+  return std::string(buf.data(), res.ptr);
+}
 
 double get(const BuilderParams& p, std::span<const BuilderParamInfo> info, std::string_view key) {
   if (auto it = p.find(std::string(key)); it != p.end()) return it->second;
@@ -25,7 +37,8 @@ double get(const BuilderParams& p, std::span<const BuilderParamInfo> info, std::
 // share a side and bond, with gap_m > 0 they are apart by that distance face to face; stagger_m
 // shifts element k north by k·stagger_m (oblique contacts).
 constexpr std::array kHexRowParams = {
-    BuilderParamInfo{"count", 2, "number of hexagons (>= 1)"},
+    BuilderParamInfo{"count", 2, "number of hexagons (an integer in [1, 20000000])",
+                     model::kMaxElements},
     BuilderParamInfo{"side_m", 1000.0, "hexagon side length, m"},
     BuilderParamInfo{"gap_m", 0.0, "face-to-face gap between neighbours, m (0: bonded)"},
     BuilderParamInfo{"stagger_m", 0.0, "northward shift of element k by k times this, m"},
@@ -36,10 +49,19 @@ constexpr std::array kHexRowParams = {
 };
 
 model::ElementFile hexagon_row(const BuilderParams& p, double radius_m) {
-  const int count = static_cast<int>(std::lround(get(p, kHexRowParams, "count")));
+  // A checked conversion: a fraction, an infinity or a count beyond the limit is refused, never
+  // rounded or wrapped (an unchecked lround cast once turned -2147483649 into 2147483647).
+  const double count_value = get(p, kHexRowParams, "count");
+  const std::optional<std::int64_t> checked =
+      model::integral_in_range(count_value, 1, model::kMaxElements);
+  if (!checked) {
+    throw InputError("builder hexagon-row: count = " + shortest(count_value) +
+                     " is not allowed; allowed: an integer in [1, " +
+                     std::to_string(model::kMaxElements) + "]");
+  }
+  const int count = static_cast<int>(*checked);
   const double s = get(p, kHexRowParams, "side_m");
   const double gap = get(p, kHexRowParams, "gap_m");
-  if (count < 1) throw InputError("builder hexagon-row: count must be an integer >= 1");
   if (!(s > 0.0)) throw InputError("builder hexagon-row: side_m must be > 0");
   if (!(gap >= 0.0)) throw InputError("builder hexagon-row: gap_m must be >= 0");
   const double stagger = get(p, kHexRowParams, "stagger_m");

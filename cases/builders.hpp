@@ -3,6 +3,7 @@
 // parameters (elements.params). Adding a builder is one function and one row in builders.cpp.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <span>
 #include <string>
@@ -18,6 +19,9 @@ struct BuilderParamInfo {
   std::string_view name;
   double default_value;
   std::string_view meaning;  ///< with unit
+  /// > 0: the parameter is an element count, an integer in [1, max_count] (the case reader
+  /// refuses a fraction or a float before anything is built; the builder checks again).
+  std::int64_t max_count = 0;
 };
 
 struct BuilderInfo {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -15,6 +16,7 @@
 #include "cases/builders.hpp"
 #include "core/model/element_file.hpp"
 #include "core/model/errors.hpp"
+#include "core/model/limits.hpp"
 #include "core/model/toml_util.hpp"
 
 // The reader is table-driven: every key of a fixed table is one KeyDef (table, key, type,
@@ -409,9 +411,10 @@ std::vector<KeyDef> make_defs() {
   d.begin("elements.lattice");
   d.condition = "elements.source = \"lattice\"";
   d.applies = [](const C& c) { return c.elements.source == ElementSource::lattice; };
-  d.integer<int>("rows", 1, std::numeric_limits<int>::max(),
+  // Each at most the element limit; their product is checked once the table is read.
+  d.integer<int>("rows", 1, model::kMaxElements,
                  [](C& c) -> int& { return c.elements.lattice.rows; });
-  d.integer<int>("cols", 1, std::numeric_limits<int>::max(),
+  d.integer<int>("cols", 1, model::kMaxElements,
                  [](C& c) -> int& { return c.elements.lattice.cols; });
   d.number("side_m", kPositive, [](C& c) -> double& { return c.elements.lattice.side_m; });
   d.number("centre_lon_deg", Range{-180.0, 360.0},
@@ -668,6 +671,9 @@ class Parser {
         break;
     }
     read_keys(def, t, site);
+    if (def.path == "elements.lattice" && c_.elements.source == ElementSource::lattice) {
+      check_lattice_size(site);
+    }
     if (def.special == Special::forcing) check_forcing(def.path, t, site);
     if (def.path == "output" && c_.output.file.empty()) c_.output.file = c_.name + ".h5";
   }
@@ -703,6 +709,19 @@ class Parser {
     }
   }
 
+  // The element count is bounded before anything is built (core/model/limits.hpp); rows and
+  // cols are each at most kMaxElements, so the 64-bit product cannot overflow.
+  void check_lattice_size(const Site& site) const {
+    const HexLatticeSpec& l = c_.elements.lattice;
+    const std::int64_t count = std::int64_t{l.rows} * std::int64_t{l.cols};
+    if (count > model::kMaxElements) {
+      tu::fail(site,
+               "rows x cols = " + std::to_string(l.rows) + " x " + std::to_string(l.cols) + " = " +
+                   std::to_string(count) + " elements is too many",
+               "at most " + std::to_string(model::kMaxElements) + " elements (rows x cols)");
+    }
+  }
+
   void read_integrator_options(const toml::table& t, const Site& site) {
     for (auto&& [k, v] : t) {
       const Site ks = tu::at(tu::with_key(site, k.str()), v);
@@ -730,6 +749,20 @@ class Parser {
     tu::check_keys(t, names, site);
     for (auto&& [k, v] : t) {
       const Site ks = tu::with_key(site, k.str());
+      const BuilderParamInfo* info = nullptr;
+      for (const BuilderParamInfo& p : b->params) {
+        if (p.name == k.str()) info = &p;
+      }
+      if (info->max_count > 0) {
+        // A count: a TOML integer in range (a float such as 1.5 or 2.0 is refused, never rounded).
+        const std::string allowed = "an integer in [1, " + std::to_string(info->max_count) + "]";
+        const std::int64_t n = tu::read_integer(v, ks, allowed);
+        if (n < 1 || n > info->max_count) {
+          tu::fail(tu::at(ks, v), std::to_string(n) + " is out of range", allowed);
+        }
+        c_.elements.builder_params[std::string(k.str())] = static_cast<double>(n);
+        continue;
+      }
       c_.elements.builder_params[std::string(k.str())] =
           tu::read_number(v, ks, "a finite number (see the builder's parameter list)");
     }
@@ -1100,6 +1133,12 @@ model::WorldSpec make_world_spec(const CaseConfig& config) {
   spec.forcing.ocean = field(config.ocean, "[forcing.ocean]");
   spec.forcing.slope = field(config.slope, "[forcing.slope]");
   spec.nominal_dt_s = config.time.dt_s;
+  // Refused here, before the runner creates any output, rather than at the first step.
+  try {
+    model::check_forcing_coverage(spec);
+  } catch (const InputError& e) {
+    throw InputError(file + ": [forcing]: " + e.what());
+  }
   return spec;
 }
 

@@ -1,6 +1,7 @@
 #include "cases/lattice.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <sstream>
 #include <utility>
@@ -8,6 +9,7 @@
 #include "core/geom/quaternion.hpp"
 #include "core/geom/sphere.hpp"
 #include "core/model/errors.hpp"
+#include "core/model/limits.hpp"
 
 namespace qusi::cases {
 
@@ -32,8 +34,18 @@ model::ElementFile hex_lattice(const HexLatticeSpec& spec) {
   const auto bad = [](const std::string& key, const std::string& allowed) {
     throw InputError("hex lattice: " + key + " must be " + allowed);
   };
-  if (spec.rows < 1) bad("rows", "an integer >= 1");
-  if (spec.cols < 1) bad("cols", "an integer >= 1");
+  const std::string count_allowed =
+      "an integer in [1, " + std::to_string(model::kMaxElements) + "]";
+  if (spec.rows < 1 || spec.rows > model::kMaxElements) bad("rows", count_allowed);
+  if (spec.cols < 1 || spec.cols > model::kMaxElements) bad("cols", count_allowed);
+  // Bounded before anything is allocated (core/model/limits.hpp); both factors are at most 2e7,
+  // so the 64-bit product cannot overflow.
+  const std::int64_t count = std::int64_t{spec.rows} * std::int64_t{spec.cols};
+  if (count > model::kMaxElements) {
+    throw InputError("hex lattice: rows x cols = " + std::to_string(spec.rows) + " x " +
+                     std::to_string(spec.cols) + " = " + std::to_string(count) +
+                     " elements; allowed: at most " + std::to_string(model::kMaxElements));
+  }
   if (!(spec.side_m > 0.0) || !std::isfinite(spec.side_m)) bad("side_m", "a finite number > 0");
   if (!(spec.perturbation >= 0.0 && spec.perturbation < 0.2)) bad("perturbation", "in [0, 0.2)");
   if (!(std::abs(spec.centre_lat_deg) <= 90.0)) bad("centre_lat_deg", "in [-90, 90]");
@@ -76,6 +88,7 @@ model::ElementFile hex_lattice(const HexLatticeSpec& spec) {
   model::ElementFile file;
   file.source = "hex lattice";
   file.defaults = spec.material;
+  file.records.reserve(static_cast<std::size_t>(count));
   for (int row = 0; row < spec.rows; ++row) {
     for (int col = 0; col < spec.cols; ++col) {
       const int ic = 2 * col + (row & 1);  // odd rows shifted by half a hexagon

@@ -16,6 +16,7 @@
 #include "core/geom/quaternion.hpp"
 #include "core/geom/sphere.hpp"
 #include "core/model/errors.hpp"
+#include "core/model/limits.hpp"
 #include "core/model/toml_util.hpp"
 
 namespace qusi::model {
@@ -454,6 +455,10 @@ ElementFile parse_element_file(std::string_view text, std::string_view source_na
   if (ea == nullptr || !ea->is_array_of_tables()) {
     fail(at(top, *el), "element", "is " + std::string(type_name(*el)) + ", not [[element]] tables",
          element_allowed);
+  }
+  if (ea->size() > static_cast<std::size_t>(kMaxElements)) {
+    fail(at(top, *el), "element", std::to_string(ea->size()) + " [[element]] tables",
+         "at most " + std::to_string(kMaxElements) + " elements (core/model/limits.hpp)");
   }
   file.records.reserve(ea->size());
   for (std::size_t i = 0; i < ea->size(); ++i) {

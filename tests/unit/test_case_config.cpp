@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -23,6 +24,8 @@
 #include "core/geom/quaternion.hpp"
 #include "core/geom/sphere.hpp"
 #include "core/model/errors.hpp"
+#include "core/model/h5.hpp"
+#include "core/model/h5_fixed_string.hpp"
 #include "core/model/world.hpp"
 #include "tests/support/errors.hpp"
 
@@ -33,6 +36,7 @@ namespace fs = std::filesystem;
 using model::ModelParams;
 using model::Vec2;
 using model::Vec3;
+namespace h5 = model::h5;
 
 const fs::path kSourceDir = QUSI_SOURCE_DIR;
 
@@ -1184,6 +1188,102 @@ TEST(CaseFormatDoc, DefaultsAreTheCodesDefaults) {
     if (r.def == "—" || r.def.rfind("(", 0) == 0) continue;  // required, or derived (explained)
     EXPECT_TRUE(same) << names[0] << ": documented default " << r.def << ", code " << code;
   }
+}
+
+// ---- counts and indices are checked integers, element counts are bounded (issue 10) ------------
+
+std::string builder_case(std::string_view count) {
+  return "[case]\nname = \"b\"\n[time]\ndt_s = 1.0\nt_end_s = 2.0\n[elements]\nsource = "
+         "\"builder\"\nbuilder = \"hexagon-row\"\n[elements.params]\ncount = " +
+         std::string(count) + "\n";
+}
+
+TEST(CaseConfigLimits, BuilderCountIsACheckedInteger) {
+  // A testers' report: an unchecked lround cast built 2147483647 hexagons from -2147483649,
+  // one from 4294967297, and accepted 1.5.
+  const std::string allowed = "allowed: an integer in [1, 20000000]";
+  for (const char* bad : {"-2147483649", "4294967297", "0", "-1", "20000001"}) {
+    const std::string m = parse_error(builder_case(bad));
+    EXPECT_HAS(m, "test.toml:11:");
+    EXPECT_HAS(m, "key 'count'");
+    EXPECT_HAS(m, std::string(bad) + " is out of range");
+    EXPECT_HAS(m, allowed);
+  }
+  for (const char* bad : {"1.5", "2.0", "1e3", "nan", "inf"}) {
+    const std::string m = parse_error(builder_case(bad));
+    EXPECT_HAS(m, "key 'count'");
+    EXPECT_HAS(m, "expected an integer");
+    EXPECT_HAS(m, allowed);
+  }
+  EXPECT_EQ(parse(builder_case("20000000")).elements.builder_params.at("count"), 2e7);
+  EXPECT_EQ(parse(builder_case("3")).elements.builder_params.at("count"), 3.0);
+}
+
+TEST(CaseConfigLimits, BuilderCalledFromCodeChecksTheCountToo) {
+  for (const double bad : {1.5, -2147483649.0, 4294967297.0, 0.0, 2e7 + 1.0, std::nan(""),
+                           std::numeric_limits<double>::infinity()}) {
+    const std::string m = input_error_of([&] {
+      (void)build_elements("hexagon-row", {{"count", bad}}, 6.371e6);
+    });
+    EXPECT_HAS(m, "builder hexagon-row: count = ");
+    EXPECT_HAS(m, "allowed: an integer in [1, 20000000]");
+  }
+  EXPECT_EQ(build_elements("hexagon-row", {{"count", 3.0}}, 6.371e6).records.size(), 3u);
+}
+
+TEST(CaseConfigLimits, LatticeSizeIsBoundedBeforeBuilding) {
+  std::string m = parse_error(minimal_with("[elements.lattice]\nrows = 20000001\n"));
+  EXPECT_HAS(m, "key 'rows'");
+  EXPECT_HAS(m, "20000001 is out of range");
+  EXPECT_HAS(m, "allowed: an integer in [1, 20000000]");
+  m = parse_error(minimal_with("[elements.lattice]\ncols = 2147483648\n"));
+  EXPECT_HAS(m, "key 'cols'");
+  EXPECT_HAS(m, "2147483648 is out of range");
+  // Each factor allowed, the product not: refused when read, before anything is built.
+  m = parse_error(minimal_with("[elements.lattice]\nrows = 5000\ncols = 5000\n"));
+  EXPECT_HAS(m, "test.toml:");
+  EXPECT_HAS(m, "[elements.lattice]");
+  EXPECT_HAS(m, "rows x cols = 5000 x 5000 = 25000000 elements is too many");
+  EXPECT_HAS(m, "allowed: at most 20000000 elements (rows x cols)");
+  // At the limit the case reads (building it is the user's choice of a big case).
+  const CaseConfig c = parse(minimal_with("[elements.lattice]\nrows = 4000\ncols = 5000\n"));
+  EXPECT_EQ(c.elements.lattice.rows * c.elements.lattice.cols, 20000000);
+  // The generator refuses an oversized spec given in code.
+  HexLatticeSpec spec;
+  spec.rows = 20000;
+  spec.cols = 20000;
+  m = input_error_of([&] { (void)hex_lattice(spec); });
+  EXPECT_HAS(m, "hex lattice: rows x cols = 20000 x 20000 = 400000000 elements");
+  EXPECT_HAS(m, "allowed: at most 20000000");
+}
+
+TEST(CaseConfigLimits, ElementsOutsideAGriddedForcingBoxAreRefusedBeforeTheRun) {
+  const TempDir dir("coverage");
+  {
+    h5::File f = h5::File::create(dir.path / "wind.h5");
+    f.write_dataset("lon_deg", std::vector<double>{-10.0, 10.0}, {2});
+    f.write_dataset("lat_deg", std::vector<double>{60.0, 75.0}, {2});
+    f.write_dataset("time_s", std::vector<double>{0.0}, {1});
+    h5::write_fixed_string_attribute(f.write_dataset("u", std::vector<double>(4, 1.0), {1, 2, 2}),
+                                     "units", "m s-1");
+    h5::write_fixed_string_attribute(f.write_dataset("v", std::vector<double>(4, 0.0), {1, 2, 2}),
+                                     "units", "m s-1");
+  }
+  const auto with_lattice_at = [&](double lat_deg) {
+    return minimal_with(
+        "[elements.lattice]\nrows = 2\ncols = 2\ncentre_lat_deg = " + std::to_string(lat_deg) +
+        "\n[forcing.wind]\nkind = \"gridded\"\nfile = " + "\"wind.h5\"\n");
+  };
+  EXPECT_EQ(make_world_spec(parse(with_lattice_at(70.0), dir.path)).elements.size(), 4u);
+  const std::string m =
+      input_error_of([&] { (void)make_world_spec(parse(with_lattice_at(80.0), dir.path)); });
+  EXPECT_HAS(m, "test.toml: [forcing]: element 0 (initial centroid): wind: point");
+  EXPECT_HAS(m, "lies outside the forcing grid of '" + (dir.path / "wind.h5").string() + "'");
+  EXPECT_HAS(m, "allowed: every free element inside each gridded forcing field's box");
+  // Fixed elements sample no forcing, so a coast outside the box is fine.
+  const std::string coast =
+      with_lattice_at(80.0) + "[[elements.set]]\ngroup = 0\nkind = \"coast\"\n";
+  EXPECT_EQ(make_world_spec(parse(coast, dir.path)).elements.size(), 4u);
 }
 
 }  // namespace
