@@ -12,20 +12,25 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(QUSI_WERROR "Treat compiler warnings as errors" OFF)
 option(QUSI_BUILD_TESTS "Build the test suite" ON)
 option(QUSI_BUILD_BENCH "Build the benchmarks" ON)
+# The fuzz preset (docs/fuzzing.md): clang with libFuzzer; builds only the input readers (core,
+# cases) and the harnesses of tests/fuzz, so the other dependencies are not needed.
+option(QUSI_BUILD_FUZZ "Build only the input readers and their libFuzzer harnesses" OFF)
 
 include(cmake/QusiWarnings.cmake)
 include(cmake/QusiVersion.cmake)
 
 # Dependencies: Debian 12 packages only (scripts/install-deps.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(Boost 1.74 REQUIRED)
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode nvecserial sunmatrixdense sunlinsoldense
-             sunlinsolspgmr)
-find_package(box2d 2.4 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(tomlplusplus 3 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
+if(NOT QUSI_BUILD_FUZZ)
+  find_package(Boost 1.74 REQUIRED)
+  find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode nvecserial sunmatrixdense sunlinsoldense
+               sunlinsolspgmr)
+  find_package(box2d 2.4 REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+endif()
 
 # Every target includes from the repository root: #include "core/geom/polygon.hpp".
 # Layers point downwards only (DESIGN.md): geom <- contact <- core <- integrators <- verification,
@@ -33,6 +38,11 @@ find_package(nlohmann_json 3 REQUIRED)
 add_subdirectory(core)
 add_subdirectory(contact)
 add_subdirectory(core/model)
+if(QUSI_BUILD_FUZZ)
+  add_subdirectory(cases)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 add_subdirectory(integrators)
 add_subdirectory(cases)
 add_subdirectory(meshgen)

@@ -13,6 +13,8 @@ packages=(
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   # element generation (meshgen/): projections, Delaunay, GSHHG coastlines
   libproj-dev libcgal-dev gmt-gshhg-low gmt-gshhg-high
+  # fuzzing (scripts/fuzz.sh, docs/fuzzing.md): clang 14 and its libFuzzer/sanitizer runtimes
+  clang libclang-rt-14-dev
   # reports (run with /usr/bin/python3)
   python3 python3-h5py python3-matplotlib python3-numpy
 )
