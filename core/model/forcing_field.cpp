@@ -308,7 +308,11 @@ GriddedField load_gridded_field(const std::filesystem::path& file, FieldQuantity
     const std::string allowed = "a 1-D dataset of " + std::to_string(min_size) + " to " +
                                 std::to_string(GridLimits::kMaxAxisNodes) + " values";
     if (shape.size() != 1) check.fail(path, "has shape " + text(shape) + "; allowed: " + allowed);
-    if (shape[0] < min_size || shape[0] > GridLimits::kMaxAxisNodes) {
+    if (shape[0] < min_size) {
+      check.fail(path, "has " + std::to_string(shape[0]) + " values; at least " +
+                           std::to_string(min_size) + " are needed (allowed: " + allowed + ")");
+    }
+    if (shape[0] > GridLimits::kMaxAxisNodes) {
       check.fail(path, "has " + std::to_string(shape[0]) + " values; allowed: " + allowed);
     }
     return ds;

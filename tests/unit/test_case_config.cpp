@@ -591,7 +591,8 @@ TEST(CaseConfigErrors, OutOfRangeNamesValueAndRange) {
        "a number in [-90, 90]"},
       {"[output]\ndeflate_level = 10\n", "deflate_level", "10 is out of range",
        "an integer in [0, 9]"},
-      {"[elements.lattice]\nrows = 0\n", "rows", "0 is out of range", "an integer >= 1"},
+      {"[elements.lattice]\nrows = 0\n", "rows", "0 is out of range",
+       "an integer in [1, 20000000]"},
       {"[control]\ngain = inf\n", "gain", "inf (not finite)", "a number >= 0"},
   };
   for (const Case& c : cases) {
@@ -1204,7 +1205,7 @@ TEST(CaseConfigLimits, BuilderCountIsACheckedInteger) {
   const std::string allowed = "allowed: an integer in [1, 20000000]";
   for (const char* bad : {"-2147483649", "4294967297", "0", "-1", "20000001"}) {
     const std::string m = parse_error(builder_case(bad));
-    EXPECT_HAS(m, "test.toml:11:");
+    EXPECT_HAS(m, "test.toml:10:");
     EXPECT_HAS(m, "key 'count'");
     EXPECT_HAS(m, std::string(bad) + " is out of range");
     EXPECT_HAS(m, allowed);

@@ -704,21 +704,25 @@ TEST_F(ForcingFileTest, HugeDeclaredShapesAreRefusedBeforeReading) {
         << m;
   }
 
-  // Axes each within the limit whose product is not: 1048576 x 21 x 31 (5.4 GB per component).
-  {
-    const fs::path p = dir_ / "huge_grid.h5";
+  // The testers' file: 1048576 x 21 x 31 (5.4 GB per component); its time axis is already
+  // beyond the axis limit. With 1e6 records every axis is within its limit but the product is
+  // not (5.2 GB per component).
+  for (const std::size_t records : {std::size_t{1048576}, std::size_t{1000000}}) {
+    const fs::path p = dir_ / ("huge_grid_" + std::to_string(records) + ".h5");
     h5::File f = h5::File::create(p);
     f.write_dataset("lon_deg", std::vector<double>(31, 0.0), {31});
     f.write_dataset("lat_deg", std::vector<double>(21, 0.0), {21});
-    f.create_extensible("time_s", h5::DType::f64, {}).resize_rows(1048576);
-    f.create_extensible("u", h5::DType::f64, {21, 31}).resize_rows(1048576);
-    f.create_extensible("v", h5::DType::f64, {21, 31}).resize_rows(1048576);
+    f.create_extensible("time_s", h5::DType::f64, {}).resize_rows(records);
+    f.create_extensible("u", h5::DType::f64, {21, 31}).resize_rows(records);
+    f.create_extensible("v", h5::DType::f64, {21, 31}).resize_rows(records);
     f.close();
     const std::string m = load(p);
-    EXPECT_NE(m.find("[1048576, 21, 31] needs 682622976 values per component; allowed: at most "
-                     "268435456"),
-              std::string::npos)
-        << m;
+    const std::string want =
+        records > 1000000
+            ? "dataset '/time_s': has 1048576 values; allowed: a 1-D dataset of 1 to 1000000"
+            : "[1000000, 21, 31] needs 651000000 values per component; allowed: at most "
+              "268435456";
+    EXPECT_NE(m.find(want), std::string::npos) << m;
   }
   // A /u of 1048576 x 2 x 3 with small axes: refused by its shape, unread.
   {
