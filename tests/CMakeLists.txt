@@ -26,12 +26,21 @@ file(GLOB crosscheck_sources CONFIGURE_DEPENDS crosscheck/*.cpp)
 file(GLOB verification_sources CONFIGURE_DEPENDS verification/*.cpp)
 
 set(QUSI_TEST_DEPS qusi_meshgen qusi_reports qusi_runner qusi_verification qusi_cases qusi_integrators qusi_core qusi_contact qusi_geom)
+# The CLI unit tests run the qusi program built here, unless QUSI_CLI_BINARY names another build's
+# (the sanitizer tier in ./qusi test points it at the ci build's, docs/testing.md, so that it need
+# not compile the program's CLI11-heavy sources a second time).
+set(QUSI_CLI_BINARY "" CACHE FILEPATH "qusi program the CLI unit tests run (empty: this build's)")
 if(unit_sources)
   qusi_test(qusi_unit_tests LABEL unit SOURCES ${unit_sources} DEPS ${QUSI_TEST_DEPS})
   # The CLI tests run the built program; data tests read cases/ from the source tree.
-  target_compile_definitions(qusi_unit_tests PRIVATE QUSI_BINARY="$<TARGET_FILE:qusi>"
+  if(QUSI_CLI_BINARY)
+    set(cli_binary "${QUSI_CLI_BINARY}")
+  else()
+    set(cli_binary "$<TARGET_FILE:qusi>")
+    add_dependencies(qusi_unit_tests qusi)
+  endif()
+  target_compile_definitions(qusi_unit_tests PRIVATE QUSI_BINARY="${cli_binary}"
                                                      QUSI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(qusi_unit_tests qusi)
 endif()
 if(property_sources)
   qusi_test(qusi_property_tests LABEL property SOURCES ${property_sources} DEPS ${QUSI_TEST_DEPS})
