@@ -682,7 +682,8 @@ RestartPoint read_restart(const std::filesystem::path& path, std::int64_t frame)
   r.events = static_cast<std::size_t>(events);
   const std::vector<Block>& bl = blocks();
   {
-    const auto [b0, b1] = block_rows(f, bl[1], k, frames);
+    const auto rows_b0 = block_rows(f, bl[1], k, frames);
+    const std::size_t b0 = rows_b0.first, b1 = rows_b0.second;
     const auto ids = f.open_dataset("restart/bonds").read_rows<std::int64_t>(b0, b1).values;
     const auto dur = f.open_dataset("restart/bond_durability").read_rows<double>(b0, b1).values;
     for (std::size_t q = 0; q < dur.size(); ++q) {
@@ -713,7 +714,8 @@ RestartPoint read_restart(const std::filesystem::path& path, std::int64_t frame)
     }
   }
   {
-    const auto [m0, m1] = block_rows(f, bl[2], k, frames);
+    const auto rows_m0 = block_rows(f, bl[2], k, frames);
+    const std::size_t m0 = rows_m0.first, m1 = rows_m0.second;
     const auto pair = f.open_dataset("restart/memory_pair").read_rows<std::int64_t>(m0, m1).values;
     const auto st = f.open_dataset("restart/memory_state").read_rows<double>(m0, m1).values;
     const auto fb =
@@ -742,7 +744,8 @@ RestartPoint read_restart(const std::filesystem::path& path, std::int64_t frame)
     }
   }
   {
-    const auto [s0, s1] = block_rows(f, bl[3], k, frames);
+    const auto rows_s0 = block_rows(f, bl[3], k, frames);
+    const std::size_t s0 = rows_s0.first, s1 = rows_s0.second;
     r.stepper_state = f.open_dataset("restart/stepper").read_rows<double>(s0, s1).values;
   }
   return r;

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/model/h5.hpp"
@@ -29,7 +30,7 @@ using model::h5::Shape;
 
 // Symbolic extents of the layout: counts of frames, bond rows, memory rows, ODE state values
 // per frame, stepper values, energy rows; a number is a fixed extent.
-enum Count : int { F = -1, B = -2, M = -3, Y = -4, S = -5, R = -6 };
+enum Count : int { F = -1, B = -2, M = -3, Y = -4, S = -5, R = -6, E = -7 };
 
 struct Entry {
   const char* path;
@@ -41,7 +42,15 @@ struct Entry {
 
 // docs/output-format.md, the parts read_restart and read_energy read.
 const std::array kLayout = {
+    Entry{"elements/vertex_offset", DType::i64, {E, 0}, false},
     Entry{"frames/t_s", DType::f64, {F, 0}, false},
+    Entry{"frames/q_xyzw", DType::f64, {F, 4}, false},
+    Entry{"frames/omega_rad_s", DType::f64, {F, 3}, false},
+    Entry{"frames/lonlat_deg", DType::f64, {F, 2}, false},
+    Entry{"frames/velocity_en_m_s", DType::f64, {F, 2}, false},
+    Entry{"frames/complete", DType::i64, {F, 0}, false},
+    Entry{"frames/kind", DType::u8, {F, 0}, false},
+    Entry{"contacts/frame_start", DType::i64, {F, 0}, true, B},
     Entry{"frames/step", DType::i64, {F, 0}, false},
     Entry{"frames/y", DType::f64, {F, Y}, false},
     Entry{"frames/damage_loss_J", DType::f64, {F, 0}, false},
@@ -69,7 +78,7 @@ const std::array kLayout = {
 };
 
 struct Counts {
-  std::array<std::size_t, 6> n{};  // indexed by -Count - 1
+  std::array<std::size_t, 7> n{};  // indexed by -Count - 1
   std::size_t of(int d) const {
     return d < 0 ? n[static_cast<std::size_t>(-d - 1)] : std::size_t(d);
   }
@@ -108,8 +117,13 @@ void write_entry(model::h5::File& f, FuzzedDataProvider& in, const Entry& e, con
     std::vector<std::int64_t> v(count);
     const std::size_t block = e.start_index ? c.of(e.block) : 0;
     std::int64_t next = 0;
+    const bool offsets = std::string_view(e.path) == "elements/vertex_offset" &&
+                         in.ConsumeIntegralInRange<int>(0, 7) != 0;
     for (std::int64_t& x : v) {
-      if (e.start_index && in.ConsumeIntegralInRange<int>(0, 7) != 0) {
+      if (offsets) {
+        // Mostly hexagons, so that the reader gets past the element table to the restart data.
+        x = 6 * static_cast<std::int64_t>(&x - v.data());
+      } else if (e.start_index && in.ConsumeIntegralInRange<int>(0, 7) != 0) {
         // A consistent start index: ascending, within the series.
         next += in.ConsumeIntegralInRange<std::int64_t>(0, 2);
         x = std::min<std::int64_t>(next, static_cast<std::int64_t>(block));
@@ -134,6 +148,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const fs::path path = fuzz::scratch_dir() / "run.h5";
   Counts c;
   for (std::size_t& n : c.n) n = in.ConsumeIntegralInRange<std::size_t>(0, 5);
+  c.n[6] = in.ConsumeIntegralInRange<std::size_t>(0, 8);  // elements + 1
   std::int64_t frame = -1;
   switch (in.ConsumeIntegralInRange<int>(0, 3)) {
     case 0:
@@ -145,8 +160,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     default:
       break;
   }
-  // As the run writer, the reader's format marker is a variable-length string; the harness
-  // writes a well-formed one, so libhdf5 reads it safely.
+  // The format marker as the run writer writes it (a fixed-length string).
   static constexpr std::array<const char*, 3> kFormats{"qusi-run", "qusi-run", "qusi-elements"};
   const bool written = fuzz::accepts([&] {
     model::h5::File f = model::h5::File::create(path, model::h5::Overwrite::yes);
