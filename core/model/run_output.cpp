@@ -637,12 +637,14 @@ RestartPoint read_restart(const std::filesystem::path& path, std::int64_t frame)
   const std::size_t n = offsets.size() - 1;
   std::vector<std::int64_t> vertices(n);
   for (std::size_t e = 0; e < n; ++e) {
-    vertices[e] = offsets[e + 1] - offsets[e];
-    if (vertices[e] < 3) {
+    // Compared before subtracting: offsets from a corrupt file may be anywhere in int64.
+    if (offsets[e] < 0 || offsets[e + 1] < offsets[e] || offsets[e + 1] - offsets[e] < 3) {
       throw InputError(where(f, "elements/vertex_offset") + ": element " + std::to_string(e) +
-                       " has " + std::to_string(vertices[e]) +
-                       " vertices; allowed: increasing offsets, 3 or more vertices per element");
+                       " runs from " + std::to_string(offsets[e]) + " to " +
+                       std::to_string(offsets[e + 1]) +
+                       "; allowed: offsets from 0, 3 or more vertices per element");
     }
+    vertices[e] = offsets[e + 1] - offsets[e];
   }
   require_inner_shape(f, "restart/bonds", {4});
   require_inner_shape(f, "restart/memory_pair", {2});

@@ -13,6 +13,7 @@
 #include "core/model/h5.hpp"
 #include "core/model/run_output.hpp"
 #include "tests/support/cli.hpp"
+#include "tests/support/errors.hpp"
 
 namespace qusi::app {
 namespace {
@@ -94,6 +95,42 @@ TEST_F(RunTest, RestartFromAFrameIsBitwiseIdentical) {
   const auto events = read_all(dir_ / "full.h5", "events/t_s");
   ASSERT_FALSE(events.empty());
   EXPECT_GT(events.back(), 12.0) << "some failures must happen after the restart frame";
+}
+
+// Corrupt restart data is bad input naming the dataset, never a crash or an exit 1. Each edit
+// is one the restart fuzzer (tests/fuzz/fuzz_restart_file.cpp) or the testers' mutants made:
+// int64 offsets that overflow a subtraction, a side index of 1e8, a negative side, a bond
+// between an element and itself, and a row start past the end of its series.
+TEST_F(RunTest, CorruptRestartDataIsRefusedNamingTheDataset) {
+  RunOptions full;
+  full.output = dir_ / "full.h5";
+  run_case(config(), full);
+  const struct {
+    const char* edit;
+    const char* dataset;
+  } cases[] = {
+      {"f['elements/vertex_offset'][1] = -2**62; f['elements/vertex_offset'][2] = 2**62",
+       "elements/vertex_offset"},
+      {"f['restart/bonds'][-1, 2] = 10**8", "restart/bonds"},
+      {"f['restart/bonds'][-1, 3] = -7", "restart/bonds"},
+      {"f['restart/bonds'][-1, 1] = f['restart/bonds'][-1, 0]", "restart/bonds"},
+      {"f['restart/bond_start'][-1] = 4300000000", "restart/bond_start"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.edit);
+    const fs::path bad = dir_ / "bad.h5";
+    fs::remove(bad);
+    fs::copy_file(dir_ / "full.h5", bad);
+    const std::string cmd =
+        std::string("/usr/bin/python3 -c \"import h5py, sys; f = h5py.File(sys.argv[1], 'r+'); ") +
+        c.edit + "\" '" + bad.string() + "'";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    RunOptions cont;
+    cont.restart = bad;
+    const std::string msg = qusi::testing::input_error_of([&] { run_case(config(), cont); });
+    EXPECT_NE(msg.find(c.dataset), std::string::npos) << msg;
+    EXPECT_NE(msg.find("allowed"), std::string::npos) << msg;
+  }
 }
 
 TEST_F(RunTest, ExistingOutputIsNeverOverwritten) {
