@@ -675,19 +675,26 @@ TEST(ForcingField, NamesRoundTrip) {
   EXPECT_FALSE(eddy_sense_from_string("ccw").has_value());
 }
 
+// A 3 × 2 × 2 velocity grid (lon, lat, time) with constant components, and the message of
+// the InputError its loading throws: the fixtures of the bad-file tests below.
+GridData small_grid() {
+  return {{0.0, 1.0, 2.0},
+          {10.0, 11.0},
+          {0.0, 60.0},
+          std::vector<double>(12, 1.0),
+          std::vector<double>(12, 2.0)};
+}
+std::string velocity_load_error(const fs::path& p) {
+  return input_error_of([&] { (void)load_gridded_field(p, FieldQuantity::velocity, "w"); });
+}
+
 // Issue 10: declared shapes are checked against each other and the limits before any value is
 // read or allocated. Extensible datasets resized far beyond their data cost no disk space, so
 // each file below is small although it declares gigabytes; an unchecked reader would allocate
 // (std::bad_alloc) or read them in full before refusing them.
 TEST_F(ForcingFileTest, HugeDeclaredShapesAreRefusedBeforeReading) {
-  const GridData good = {{0.0, 1.0, 2.0},
-                         {10.0, 11.0},
-                         {0.0, 60.0},
-                         std::vector<double>(12, 1.0),
-                         std::vector<double>(12, 2.0)};
-  const auto load = [](const fs::path& p) {
-    return input_error_of([&] { (void)load_gridded_field(p, FieldQuantity::velocity, "w"); });
-  };
+  const GridData good = small_grid();
+  const auto load = velocity_load_error;
   // An axis of 2^40 values (8 TiB as doubles).
   {
     const fs::path p = dir_ / "huge_time.h5";
@@ -746,14 +753,8 @@ TEST_F(ForcingFileTest, HugeDeclaredShapesAreRefusedBeforeReading) {
 // The units attribute must be a short fixed-length string; a variable-length one (which libhdf5
 // reads through the global heap, crashing on a corrupt reference) is refused without reading.
 TEST_F(ForcingFileTest, UnitsMustBeAShortFixedLengthString) {
-  const GridData good = {{0.0, 1.0, 2.0},
-                         {10.0, 11.0},
-                         {0.0, 60.0},
-                         std::vector<double>(12, 1.0),
-                         std::vector<double>(12, 2.0)};
-  const auto load = [](const fs::path& p) {
-    return input_error_of([&] { (void)load_gridded_field(p, FieldQuantity::velocity, "w"); });
-  };
+  const GridData good = small_grid();
+  const auto load = velocity_load_error;
   // h5py's default for a str attribute is a variable-length string (the adapter writes fixed).
   const fs::path vlen_file = write("vlen.h5", good);
   ASSERT_EQ(std::system(("/usr/bin/python3 -c \"import h5py, sys; f = h5py.File(sys.argv[1], 'a'); "
