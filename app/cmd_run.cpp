@@ -1,7 +1,9 @@
 // qusi run CASE.toml [--integrator NAME] [--dt S] [--t-end S] [--out FILE.h5] [--overwrite]
-//                    [--force-dt] [--restart FILE.h5 [--frame K]] [--check-contacts] [--quiet]
+//                    [--force-dt] [--restart FILE.h5 [--frame K]] [--check-contacts]
+//                    [--strict] [--budget-tolerance F] [--quiet]
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
@@ -25,7 +27,9 @@ void register_run(CLI::App& app, Commands& commands) {
     std::string integrator, out, restart;
     double dt = 0.0, t_end = 0.0;
     long long frame = -1;
+    double budget_tolerance = 0.0;
     bool overwrite = false, force_dt = false, quiet = false, check_contacts = false;
+    bool strict = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("CASE", args->case_file, "Case file (TOML), or the name of a shipped case")
@@ -44,6 +48,14 @@ void register_run(CLI::App& app, Commands& commands) {
   cmd->add_flag("--check-contacts", args->check_contacts,
                 "After every step, check by brute force (O(N^2)) that every overlapping pair has a "
                 "bond or a collision candidate; a missed contact stops the run (exit code 3)");
+  cmd->add_flag("--strict", args->strict,
+                "Fail (exit code 4) when a run check warns: the energy budget does not close, an "
+                "overlap is too deep, or the live contacts make dt unstable (that stops the run "
+                "at once); docs/cli.md \"Run checks\"");
+  cmd->add_option("--budget-tolerance", args->budget_tolerance,
+                  "Largest |budget residual| as a fraction of the largest budget term "
+                  "(overrides checks.budget_tolerance, default 0.01)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet", args->quiet, "No progress bar or summary");
   cmd->callback([args, &commands] {
     commands.action = [args] {
@@ -67,11 +79,11 @@ void register_run(CLI::App& app, Commands& commands) {
       opt.overwrite = args->overwrite;
       opt.force_dt = args->force_dt;
       opt.check_contacts = args->check_contacts;
+      opt.strict = args->strict;
+      if (args->budget_tolerance > 0) opt.budget_tolerance = args->budget_tolerance;
       opt.progress = !args->quiet && isatty(fileno(stderr));
       const RunSummary s = run_case(config, opt);
       if (!args->quiet) {
-        const double e_scale = std::max({std::abs(s.initial.total_J()), std::abs(s.final.total_J()),
-                                         s.final.inputs_J(), s.final.losses_J(), 1e-300});
         std::cout << "case " << config.name << ": " << s.steps << " steps to t = " << s.t_end_s
                   << " s with " << s.integrator << " in " << std::setprecision(3) << s.wall_s
                   << " s (" << (s.wall_s > 0 ? static_cast<double>(s.steps) / s.wall_s : 0.0)
@@ -79,12 +91,28 @@ void register_run(CLI::App& app, Commands& commands) {
                   << "  output " << s.output.string() << " (" << s.frames << " frames); bonds "
                   << s.bonds_initial << " -> " << s.bonds_final << "\n"
                   << "  energy budget: max |residual| = " << s.max_abs_residual_J << " J ("
-                  << s.max_abs_residual_J / e_scale << " of the largest budget term)\n";
+                  << s.residual_fraction << " of the largest budget term)\n"
+                  << "  contacts: largest overlap " << 100.0 * s.max_overlap_fraction
+                  << " % of the smaller element";
+        if (std::isfinite(s.live_dt_limit_s)) {
+          std::cout << "; stiffness limit 1/omega from the live contacts " << s.live_dt_limit_s
+                    << " s (at the start " << s.dt_limit_s << " s)";
+        }
+        std::cout << "\n";
       }
+      for (const std::string& w : s.warnings) std::cerr << "qusi: warning: " << w << "\n";
       if (s.interrupted) {
         std::cerr << "qusi: run interrupted; the state at the stop is saved in "
                   << s.output.string() << "\n";
         return static_cast<int>(kRunFault);
+      }
+      if (!s.stop_reason.empty()) {
+        std::cerr << "qusi: run stopped by a check (--strict) at t = " << s.t_end_s
+                  << " s; the state there is saved in " << s.output.string() << "\n";
+      }
+      if (s.checks_failed) {
+        std::cerr << "qusi: the run's checks failed (--strict): exit code 4\n";
+        return static_cast<int>(kChecksFailed);
       }
       return static_cast<int>(kOk);
     };

@@ -87,8 +87,9 @@ class Recorder final : public integrators::StepObserver {
  public:
   Recorder(model::WorldDynamics& dyn, integrators::Stepper& stepper, model::RunWriter* writer,
            double frame_interval, double energy_interval, double dt, double e0, Progress& progress,
-           RunSummary& summary)
-      : dyn_(dyn),
+           RunSummary& summary, const cases::ChecksConfig& checks)
+      : checks_(checks),
+        dyn_(dyn),
         stepper_(stepper),
         writer_(writer),
         frame_interval_(frame_interval),
@@ -102,6 +103,7 @@ class Recorder final : public integrators::StepObserver {
                const model::StepReport& /*report*/) override {
     last_step_ = step;
     last_t_ = t;
+    if (!watch(t)) return false;
     if (due(t, energy_interval_, next_energy_)) record_energy(step, t, y);
     if (writer_ && frame_interval_ > 0.0 && due(t, frame_interval_, next_frame_)) {
       writer_->write_frame(step, t, y, dyn_, stepper_.save_state());
@@ -115,6 +117,55 @@ class Recorder final : public integrators::StepObserver {
     }
     return true;
   }
+
+  // The watchdog (issue 11): the contacts as after_step left them, against the step. Returns
+  // false when strict mode stops the run.
+  bool watch(double t) {
+    const model::ContactHealth& h = dyn_.health();
+    if (h.max_overlap_fraction > summary_.max_overlap_fraction) {
+      summary_.max_overlap_fraction = h.max_overlap_fraction;
+      summary_.max_overlap_t_s = t;
+      summary_.max_overlap_i = h.deepest_i;
+      summary_.max_overlap_j = h.deepest_j;
+    }
+    if (h.stiffness_rate2 > 0.0) {
+      summary_.live_dt_limit_s =
+          std::min(summary_.live_dt_limit_s, 1.0 / std::sqrt(h.stiffness_rate2));
+    }
+    // An adaptive stepper chooses steps below dt itself; the limits are for fixed steps.
+    if (stepper_.traits().adaptive) return true;
+    std::ostringstream msg;
+    if (!stiffness_warned_ && h.stiffness_rate2 * dt_ * dt_ > 1.0) {
+      stiffness_warned_ = true;
+      msg << "at t = " << t << " s the contact between elements " << h.stiffest_i << " and "
+          << h.stiffest_j << " has omega = " << std::sqrt(h.stiffness_rate2)
+          << " rad/s, so dt = " << dt_
+          << " s exceeds the stiffness limit 1/omega = " << 1.0 / std::sqrt(h.stiffness_rate2)
+          << " s that the run was admitted under (collision stiffness grows with the overlap's "
+             "chord); lower time.dt_s, or use an adaptive integrator (arkode-erk-adaptive)";
+    } else if (!relaxation_warned_ && h.max_dissipative_contacts > 0 &&
+               dt_ * h.max_dissipative_contacts > 2.0 * cap_time_s_) {
+      relaxation_warned_ = true;
+      msg << "at t = " << t << " s an element has " << h.max_dissipative_contacts
+          << " touching contacts with friction or damping, each relaxing at 1/tau (tau = "
+          << cap_time_s_ << " s, eq 21-23), and dt = " << dt_
+          << " s exceeds the explicit limit 2 tau / n = "
+          << 2.0 * cap_time_s_ / h.max_dissipative_contacts
+          << " s (sticking contacts chatter and the friction loss is meaningless); raise "
+             "collision.cap_time_s (0 gives 4 dt) or lower time.dt_s";
+    }
+    if (!msg.str().empty()) {
+      summary_.warnings.push_back(msg.str());
+      if (checks_.strict) {
+        summary_.checks_failed = true;
+        summary_.stop_reason = msg.str();
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void set_cap_time(double tau) { cap_time_s_ = tau; }
 
   void record_energy(std::int64_t step, double t, const model::Vector& y) {
     const model::EnergySnapshot e = dyn_.energies(t, y);
@@ -134,6 +185,8 @@ class Recorder final : public integrators::StepObserver {
     return true;
   }
   void set_hook(const StepHook& f) { on_step_ = f; }
+  bool stiffness_warned_ = false, relaxation_warned_ = false;
+  const cases::ChecksConfig& checks_;
   void start_at(double t) {
     next_frame_ = (std::floor(t / frame_interval_ + 1e-9) + 1.0) * frame_interval_;
     next_energy_ = energy_interval_ > 0
@@ -144,6 +197,7 @@ class Recorder final : public integrators::StepObserver {
   double last_t_ = 0.0;
 
  private:
+  double cap_time_s_ = 0.0;
   model::WorldDynamics& dyn_;
   integrators::Stepper& stepper_;
   model::RunWriter* writer_;
@@ -153,6 +207,41 @@ class Recorder final : public integrators::StepObserver {
   RunSummary& summary_;
   StepHook on_step_;
 };
+
+}  // namespace
+
+double largest_budget_term_J(const RunSummary& s) {
+  return std::max({std::abs(s.initial.total_J()), std::abs(s.final.total_J()), s.final.inputs_J(),
+                   s.final.losses_J(), 1e-300});
+}
+
+namespace {
+
+// The end-of-run checks: the energy budget and the deepest overlap.
+void check_summary(const cases::ChecksConfig& checks, RunSummary& s) {
+  s.residual_fraction = s.max_abs_residual_J / largest_budget_term_J(s);
+  if (s.residual_fraction > checks.budget_tolerance) {
+    std::ostringstream msg;
+    msg << "the energy budget does not close: max |residual| = " << s.max_abs_residual_J << " J is "
+        << s.residual_fraction << " of the largest budget term (checks."
+        << "budget_tolerance = " << checks.budget_tolerance
+        << "), so the run's energies and dissipation are not to be trusted; try a smaller "
+           "time.dt_s, a higher-order or adaptive integrator (lie-rk4, arkode-erk-adaptive), "
+           "or, if friction dominates the losses, a longer collision.cap_time_s";
+    s.warnings.push_back(msg.str());
+  }
+  if (s.max_overlap_fraction > checks.overlap_tolerance) {
+    std::ostringstream msg;
+    msg << "at t = " << s.max_overlap_t_s << " s elements " << s.max_overlap_i << " and "
+        << s.max_overlap_j << " overlap by " << 100.0 * s.max_overlap_fraction
+        << " % of the smaller element's area (checks.overlap_tolerance = "
+        << 100.0 * checks.overlap_tolerance
+        << " %): the contact is too soft for the load, or the step too long for it; lower "
+           "time.dt_s, or check the forcing and the elements' Young's modulus";
+    s.warnings.push_back(msg.str());
+  }
+  if (checks.strict && !s.warnings.empty()) s.checks_failed = true;
+}
 
 }  // namespace
 
@@ -246,8 +335,12 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
 
   Progress progress(options.progress, t0, config.time.t_end_s);
   progress.set_first(step0);
+  cases::ChecksConfig checks = config.checks;
+  checks.strict = checks.strict || options.strict;
+  if (options.budget_tolerance) checks.budget_tolerance = *options.budget_tolerance;
   Recorder rec(dyn, *stepper, writer.get(), config.output.interval_s,
-               config.output.energy_interval_s, dt, e0, progress, summary);
+               config.output.energy_interval_s, dt, e0, progress, summary, checks);
+  rec.set_cap_time(world.cap_time_s());
   StepHook hook = options.on_step;
   if (options.check_contacts) {
     hook = [inner = options.on_step](model::WorldDynamics& d, double t, const model::Vector& v) {
@@ -312,6 +405,7 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
     summary.frames = writer->frames();
   }
   summary.bonds_final = static_cast<int>(world.bonds().size());
+  check_summary(checks, summary);
   return summary;
 }
 

@@ -5,8 +5,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cases/case_config.hpp"
 #include "core/model/world_dynamics.hpp"
@@ -36,6 +38,11 @@ struct RunOptions {
   /// accepted step, before on_step: a pair that overlaps with neither a bond nor a collision
   /// candidate stops the run with a RunFault naming the pair, the time and the overlap.
   bool check_contacts = false;
+  /// Turn the run checks' warnings (budget, live stiffness, friction relaxation, overlap) into a
+  /// failure: a dt the live contacts make unstable stops the run at once (its state saved in a
+  /// stop frame); the others fail it at the end. OR-ed with the case's checks.strict.
+  bool strict = false;
+  std::optional<double> budget_tolerance;  ///< overrides checks.budget_tolerance
 };
 
 struct RunSummary {
@@ -51,7 +58,23 @@ struct RunSummary {
   double dt_limit_s = 0.0;          ///< the stiffness limit 1/ω_max
   int bonds_initial = 0, bonds_final = 0;
   bool interrupted = false;  ///< stopped by SIGINT; the output holds the state at the stop
+  /// max_abs_residual_J over the largest budget term (|E(0)|, |E(t_end)|, inputs, losses).
+  double residual_fraction = 0.0;
+  double live_dt_limit_s = std::numeric_limits<double>::infinity();  ///< smallest 1/ω_live seen
+  double max_overlap_fraction = 0.0;  ///< largest collision overlap / smaller element area seen
+  double max_overlap_t_s = 0.0;       ///< when
+  int max_overlap_i = -1, max_overlap_j = -1;
+  /// What the run checks found, one sentence each with what to try; empty when all passed.
+  std::vector<std::string> warnings;
+  /// Strict mode: a check failed (the run ended or stopped; exit code 4). stop_reason is set when
+  /// the run was stopped before t_end by a check.
+  bool checks_failed = false;
+  std::string stop_reason;
 };
+
+/// The scale the budget residual is measured against: the largest of |E(0)|, |E(t_end)|, the
+/// inputs and the losses at the end.
+double largest_budget_term_J(const RunSummary& s);
 
 /// The dt limit used by the check: 1/ω_max, half the stability limit 2/ω_max of the text's
 /// (symplectic-Euler) scheme, where ω_max² is the largest k/m of any bond or candidate contact.

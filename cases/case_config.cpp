@@ -388,6 +388,13 @@ std::vector<KeyDef> make_defs() {
            [](C& c) -> double& { return c.output.energy_interval_s; });
   d.integer<int>("deflate_level", 0, 9, [](C& c) -> int& { return c.output.deflate_level; });
 
+  d.begin("checks");
+  d.number("budget_tolerance", kPositive,
+           [](C& c) -> double& { return c.checks.budget_tolerance; });
+  d.number("overlap_tolerance", kPositive,
+           [](C& c) -> double& { return c.checks.overlap_tolerance; });
+  d.boolean("strict", [](C& c) -> bool& { return c.checks.strict; });
+
   d.begin("elements");
   d.variant<ElementSource>("source", kSourceNames, [](C& c) -> ElementSource& {
      return c.elements.source;
@@ -479,6 +486,9 @@ std::vector<KeyDef> make_defs() {
   d.variant<contact::FrictionCap>(
       "friction_cap", contact::friction_cap_names(),
       [](C& c) -> contact::FrictionCap& { return c.params.collision.cap; });
+  d.variant<contact::FrictionLaw>(
+      "friction_law", contact::friction_law_names(),
+      [](C& c) -> contact::FrictionLaw& { return c.params.collision.law; });
   d.number("cap_time_s", kNonNegative,
            [](C& c) -> double& { return c.params.collision.cap_time_s; });
   d.number("weakening_gamma", kNonNegative,
@@ -559,6 +569,7 @@ const std::vector<TableDef>& table_defs() {
       {"time", {"integrator_options"}},
       {"time.integrator_options", {}, Special::integrator_options},
       {"output", {}},
+      {"checks", {}},
       {"elements", {"params", "lattice", "set"}},
       {"elements.params", {}, Special::builder_params},
       {"elements.lattice", {}},

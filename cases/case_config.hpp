@@ -69,6 +69,17 @@ struct OutputConfig {
   int deflate_level = 1;
 };
 
+/// The run's own checks (app/runner.cpp, docs/cli.md "Run checks"): a run that fails one warns,
+/// and with `strict` exits with code 4 (a dt the live contacts make unstable stops the run).
+struct ChecksConfig {
+  /// Largest |budget residual| allowed, as a fraction of the largest budget term.
+  double budget_tolerance = 0.01;
+  /// Largest collision overlap allowed, as a fraction of the smaller element's area; deeper
+  /// overlaps mean the contact is too soft for the forcing (or the step too long).
+  double overlap_tolerance = 0.05;
+  bool strict = false;
+};
+
 /// A zero field of the given label and quantity (the default of every forcing field).
 inline model::FieldConfig zero_field(std::string label, model::FieldQuantity quantity) {
   model::FieldConfig f;
@@ -87,6 +98,7 @@ struct CaseConfig {
   std::filesystem::path base_dir;
   TimeConfig time;
   OutputConfig output;
+  ChecksConfig checks;
   ElementsConfig elements;
   model::ModelParams params;
   model::FieldConfig wind = zero_field("wind", model::FieldQuantity::velocity);

@@ -34,7 +34,8 @@ double capped_resistance(const CollisionSpec& spec, const Body& b1, const Body& 
   const double m = spec.cap == FrictionCap::effective_mass ? effective_mass_kg(b1, b2, x, u)
                                                            : std::min(spec.mass1_kg, spec.mass2_kg);
   const double f_stop = m * std::abs(vc) / spec.cap_time_s;
-  const double f = std::min(f_max, f_stop);
+  const double f = spec.law == FrictionLaw::regularised ? f_max * std::tanh(f_stop / f_max)
+                                                        : std::min(f_max, f_stop);
   // Element 2 moves at +vc relative to element 1 along u: element 2 is pushed back along −u,
   // element 1 dragged along +u.
   const Vec2 f1 = (vc > 0.0 ? f : -f) * u;

@@ -36,6 +36,20 @@ enum class FrictionCap : std::uint8_t {
   eq21_min_mass,   ///< min(m1, m2) as printed in eq 21
 };
 
+/// Shape of the dissipative contact forces (friction eq 20-22, normal damping eq 23) as a function
+/// of the relative velocity v along their direction, with f_max = λ|F_elas| (or ν|F_elas|) and the
+/// linear rate m_eff/τ below the limit:
+enum class FrictionLaw : std::uint8_t {
+  /// f_max tanh(m_eff v / (f_max τ)): smooth in v, so the right-hand side is smooth and
+  /// higher-order steppers keep their order; slope m_eff/τ at v = 0 (a dashpot of relaxation time
+  /// τ while sticking), Coulomb's f_max when sliding faster than the regularisation velocity
+  /// v_r = f_max τ / m_eff.
+  regularised,
+  /// min(f_max, m_eff |v| / τ) sign v, eq 21-22 as printed: the same slope and limit with a kink
+  /// at v_r, where higher-order steppers drop to first order.
+  eq21_cap,
+};
+
 struct CollisionSpec {
   double k_N_m2 = 0.0;                ///< k*_e: eq 9 with mean-apothem levers
   double mean_side_m = 0.0;           ///< s̄, eq 26; γ = 1/s̄ (eq 25)
@@ -44,6 +58,7 @@ struct CollisionSpec {
   double viscous_coefficient = 0.0;   ///< ν, eq 23
   double cap_time_s = 0.0;            ///< τ of the eq 21 cap (the step length)
   FrictionCap cap = FrictionCap::effective_mass;
+  FrictionLaw law = FrictionLaw::regularised;
   double mass1_kg = 0.0;  ///< used only by eq21_min_mass (∞ for immovable: pass a huge value)
   double mass2_kg = 0.0;
 };

@@ -56,6 +56,13 @@ constexpr std::array kFrictionCaps = {
                              "min(m1, m2) as printed in eq 21"},
 };
 
+constexpr std::array kFrictionLaws = {
+    VariantName<FrictionLaw>{FrictionLaw::regularised, "regularised",
+                             "f_max tanh(m_eff v / (f_max tau)): smooth, slope m_eff/tau at rest"},
+    VariantName<FrictionLaw>{FrictionLaw::eq21_cap, "eq21-cap",
+                             "min(f_max, m_eff |v| / tau) as printed in eq 21-22 (kink at v_r)"},
+};
+
 }  // namespace
 
 std::span<const LawInfo> laws() noexcept {
@@ -72,6 +79,9 @@ std::span<const VariantName<TransitionRule>> transition_rule_names() noexcept {
 }
 std::span<const VariantName<FrictionCap>> friction_cap_names() noexcept {
   return kFrictionCaps;
+}
+std::span<const VariantName<FrictionLaw>> friction_law_names() noexcept {
+  return kFrictionLaws;
 }
 
 }  // namespace qusi::contact

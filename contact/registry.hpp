@@ -36,6 +36,7 @@ std::span<const VariantName<BondNormal>> bond_normal_names() noexcept;
 std::span<const VariantName<DurabilityMode>> durability_mode_names() noexcept;
 std::span<const VariantName<TransitionRule>> transition_rule_names() noexcept;
 std::span<const VariantName<FrictionCap>> friction_cap_names() noexcept;
+std::span<const VariantName<FrictionLaw>> friction_law_names() noexcept;
 
 /// Look a variant up by name; nullopt if unknown (the caller lists the allowed names).
 template <class Enum>

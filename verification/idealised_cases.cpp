@@ -464,9 +464,13 @@ void evaluate_collisions(const IdealisedRecord& rec, std::vector<Check>& checks,
                "fixed-step run, reproducible to rounding; a changed friction coefficient or cap "
                "moves it far more (λ 0.5 → 0.6 moves it by 4 %)");
   }
-  checks.push_back(budget_check(s, 1e-6,
-                                "free elements integrated by lie-rk4: the budget closes to its "
-                                "O(dt⁴) error, ~1e-8 of the kinetic energy"));
+  checks.push_back(budget_check(
+      s, elastic ? 1e-6 : 5e-6,
+      elastic ? "free elements integrated by lie-rk4: the budget closes to its O(dt⁴) error, "
+                "~1e-8 of the kinetic energy"
+              : "lie-rk4 with friction: the slip relaxes at 1/τ in the stick-slip transitions, "
+                "τ = 4 dt (collision.cap_time_s = 0), so RK4 resolves it with dt/τ = 0.25; "
+                "measured 2.2e-6 (τ = dt gave 3e-7: the relaxation then finished within a step)"));
 }
 
 // ---- II-2.1.3: bonded versus collision response under the same compression ---------------------

@@ -48,11 +48,24 @@ struct BondParams {
   double detection_rel_tol = 1e-6;
 };
 
+/// The default τ of eq 21-23 in time steps. Eq 21 halts sliding "within the time step" (τ = dt),
+/// which is the explicit stability limit of one sticking contact on its own: forward Euler
+/// multiplies the relative velocity by 1 − dt/τ = 0. An element held by n sticking contacts
+/// relaxes at up to n/τ (3.9/τ measured for a hexagon locked in a lattice), and forward Euler
+/// needs dt · rate < 2, so τ = dt makes dense packs chatter: a 20 x 21 floe field pushed into a
+/// wall books 27 times the wind's work as friction loss (budget residual 0.94 of the largest
+/// term over 10 min at dt 0.25 s). τ = 2 dt is at the edge for the locked hexagon; 4 dt keeps
+/// a factor two (up to 8 sticking contacts per element) and the same field closes to 0.7 %
+/// (text-euler) and 2e-5 (lie-rk4). docs/equations.md "Friction" states the physical effect.
+inline constexpr double kDefaultCapTimeSteps = 4.0;
+
 struct CollisionParams {
   double friction_coefficient = 0.5;  ///< λ, eq 20
   double viscous_coefficient = 0.0;   ///< ν, eq 23
   contact::FrictionCap cap = contact::FrictionCap::effective_mass;
-  /// τ of the eq 21 cap; 0 means "the case's time step".
+  contact::FrictionLaw law = contact::FrictionLaw::regularised;  ///< shape of eq 21-23
+  /// τ of the eq 21-23 cap (the relaxation time of a sticking contact); 0 means
+  /// kDefaultCapTimeSteps times the case's time step.
   double cap_time_s = 0.0;
   contact::WeakeningParams weakening;  ///< Γ, D_t (eq 36)
   ContainmentPolicy containment = ContainmentPolicy::stop;

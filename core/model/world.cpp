@@ -107,8 +107,8 @@ World::World(WorldSpec spec)
       free_elements_.push_back(e);
     }
   }
-  cap_time_s_ =
-      params_.collision.cap_time_s > 0.0 ? params_.collision.cap_time_s : spec.nominal_dt_s;
+  cap_time_s_ = params_.collision.cap_time_s > 0.0 ? params_.collision.cap_time_s
+                                                   : kDefaultCapTimeSteps * spec.nominal_dt_s;
 
   // Overlapping elements are refused before bonds and candidates are sought: N identical
   // elements would give N(N−1)/2 candidate pairs and as many ambiguous bond seeds (memory ∝ N²).
@@ -173,6 +173,7 @@ contact::CollisionSpec World::collision_spec(int i, int j) const {
   s.viscous_coefficient = params_.collision.viscous_coefficient;
   s.cap_time_s = cap_time_s_;
   s.cap = params_.collision.cap;
+  s.law = params_.collision.law;
   // eq21-min-mass: an immovable element has infinite mass, so the other's mass is the minimum.
   constexpr double kImmovable = 1e300;
   s.mass1_kg = motion_[i] == Motion::free ? bodies_[i].mass_kg : kImmovable;

@@ -169,6 +169,8 @@ class World {
   BondContact make_bond(const Bond& seed) const;
   /// Largest k/m of the bonds and candidate contacts: ω²_max for the dt check (1/s²).
   double max_stiffness_rate2() const;
+  /// τ of eq 21-23 in force (collision.cap_time_s, or its default from the case's dt).
+  double cap_time_s() const noexcept { return cap_time_s_; }
 
  private:
   ModelParams params_;

@@ -268,6 +268,24 @@ StepReport WorldDynamics::after_step(double t, Vector& y, double dt, bool normal
   }
   compute_frames(t, y);
   containment_ = {};
+  health_ = {};
+  dissipative_count_.assign(world_.size(), 0);
+  double overlap_sum = 0.0;
+  // 1/m + r²/I of an element for the stiffness estimate (0 for immovable ones), as in
+  // World::max_stiffness_rate2: rotation adds compliance through the lever r ≈ bounding radius.
+  const auto compliance = [&](int e) {
+    if (world_.motion(e) != Motion::free) return 0.0;
+    const BodyData& b = world_.body(e);
+    return 1.0 / b.mass_kg + b.bounding_radius_m * b.bounding_radius_m / b.spin_inertia_kg_m2;
+  };
+  const auto stiffness = [&](double k, int i, int j) {
+    const double w2 = k * (compliance(i) + compliance(j));
+    if (w2 > health_.stiffness_rate2) {
+      health_.stiffness_rate2 = w2;
+      health_.stiffest_i = i;
+      health_.stiffest_j = j;
+    }
+  };
 
   // Collision contacts: containment, begin/end, post-failure weakening (eq 36).
   for (CollisionContact& c : world_.collisions()) {
@@ -292,6 +310,27 @@ StepReport WorldDynamics::after_step(double t, Vector& y, double dt, bool normal
     }
     if (!c.touching) ++report.contacts_started;
     c.touching = true;
+    ++health_.touching;
+    {
+      const double fraction =
+          r.area_m2 / std::min(world_.body(c.i).area_m2, world_.body(c.j).area_m2);
+      overlap_sum += fraction;
+      if (fraction > health_.max_overlap_fraction) {
+        health_.max_overlap_fraction = fraction;
+        health_.deepest_i = c.i;
+        health_.deepest_j = c.j;
+      }
+      if (c.spec.friction_coefficient > 0.0 || c.spec.viscous_coefficient > 0.0) {
+        ++dissipative_count_[c.i];
+        ++dissipative_count_[c.j];
+      }
+      const double excess = r.area_m2 - c.state.overlap_offset_m2;
+      if (excess > 0.0) {
+        stiffness(c.state.durability * c.spec.k_N_m2 * r.chord_length_m * r.chord_length_m /
+                      c.spec.mean_side_m,
+                  c.i, c.j);
+      }
+    }
     if (r.contained) {
       if (containment_.count++ == 0) {
         containment_.i = c.i;
@@ -337,6 +376,8 @@ StepReport WorldDynamics::after_step(double t, Vector& y, double dt, bool normal
   std::size_t kept = 0;
   for (std::size_t n = 0; n < bonds.size(); ++n) {
     BondContact& b = bonds[n];
+    stiffness(std::max(b.spec.k_normal_N_m2, b.spec.k_shear_N_m2) * b.durability * b.spec.width_m,
+              b.i, b.j);
     if (b.permanent) {
       bonds[kept++] = b;
       continue;
@@ -386,6 +427,13 @@ StepReport WorldDynamics::after_step(double t, Vector& y, double dt, bool normal
     report.topology_changed = true;
   }
   bonds.resize(kept);
+  for (int e = 0; e < world_.size(); ++e) {
+    if (world_.motion(e) == Motion::free) {
+      health_.max_dissipative_contacts =
+          std::max(health_.max_dissipative_contacts, dissipative_count_[e]);
+    }
+  }
+  if (health_.touching > 0) health_.mean_overlap_fraction = overlap_sum / health_.touching;
 
   if (world_.candidates_stale(t, y)) world_.refresh_candidates(t, y);
   for (const Pending& pd : pending) {

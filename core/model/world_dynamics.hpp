@@ -55,6 +55,28 @@ struct ContainmentReport {
   int i = -1, j = -1;  ///< first contained pair
 };
 
+/// What the contacts looked like at the last after_step, for the run watchdog (app/runner.cpp):
+/// how stiff they are now, how crowded, how deep.
+struct ContactHealth {
+  /// ω² = K (1/m_i + 1/m_j + r_i²/I_i + r_j²/I_j) of the stiffest live contact (rad²/s²): bonds
+  /// with K = max(k_n, k_s) D_b w_b, touching collisions with K = D_c k* b_w² / s̄, the
+  /// derivative of eq 19's force D_c k* (A_i − A_o) b_w / s̄ with respect to a normal
+  /// displacement when the chord b_w stays fixed (face-on contact; a corner driven into a face
+  /// has K 1.5 times that, since b_w grows with the depth). A collision's K grows with its chord,
+  /// so overlaps that grow make the contacts stiffer than the initial check saw.
+  double stiffness_rate2 = 0.0;
+  int stiffest_i = -1, stiffest_j = -1;  ///< the pair that sets stiffness_rate2
+  /// Most touching collision contacts with friction or normal damping on one element: each
+  /// relaxes its own relative velocity at the rate 1/τ of eq 21-23 while sticking, and an
+  /// element shared by n of them relaxes at up to n/τ (a bound; a hexagon locked in a lattice
+  /// measures 3.9/τ).
+  int max_dissipative_contacts = 0;
+  double max_overlap_fraction = 0.0;   ///< largest A_i / min(area_i, area_j) of a touching pair
+  double mean_overlap_fraction = 0.0;  ///< mean of the same over touching pairs
+  int deepest_i = -1, deepest_j = -1;  ///< the pair of max_overlap_fraction
+  int touching = 0;                    ///< touching collision contacts
+};
+
 class WorldDynamics final : public Dynamics {
  public:
   explicit WorldDynamics(World& world);
@@ -70,6 +92,8 @@ class WorldDynamics final : public Dynamics {
   EnergySnapshot energies(double t, const Vector& y);
   std::vector<ContactRow> contact_rows(double t, const Vector& y);
   const ContainmentReport& containment() const noexcept { return containment_; }
+  /// The contacts as after_step last left them (zeros before the first step).
+  const ContactHealth& health() const noexcept { return health_; }
 
  private:
   struct Frame {
@@ -97,6 +121,8 @@ class WorldDynamics final : public Dynamics {
   std::vector<Vec2> outline_;   ///< scratch: projected outline
   geom::Intersection scratch_;
   ContainmentReport containment_;
+  ContactHealth health_;
+  std::vector<int> dissipative_count_;  ///< scratch: per element, for ContactHealth
 };
 
 }  // namespace qusi::model

@@ -133,6 +133,7 @@ std::vector<Field> model_fields() {
       {"collision.friction_coefficient", [](P p) { return p.collision.friction_coefficient; }},
       {"collision.viscous_coefficient", [](P p) { return p.collision.viscous_coefficient; }},
       {"collision.friction_cap", [](P p) { return as_number(p.collision.cap); }},
+      {"collision.friction_law", [](P p) { return as_number(p.collision.law); }},
       {"collision.cap_time_s", [](P p) { return p.collision.cap_time_s; }},
       {"collision.weakening_gamma", [](P p) { return p.collision.weakening.gamma; }},
       {"collision.residual_threshold",
@@ -157,8 +158,8 @@ std::vector<Field> model_fields() {
 }
 
 // Every ModelParams field counted by hand from core/model/params.hpp (planet 3, equations and
-// coriolis 2, drag 4, bond 12, collision 8, coast 8, control 3).
-constexpr std::size_t kModelFieldCount = 40;
+// coriolis 2, drag 4, bond 12, collision 9, coast 8, control 3).
+constexpr std::size_t kModelFieldCount = 41;
 
 // Sets every documented key of the fixed tables to a value that differs from its default.
 constexpr std::string_view kEveryKey = R"(
@@ -183,6 +184,11 @@ file = "out/every.h5"
 interval_s = 5.5
 energy_interval_s = 0.75
 deflate_level = 4
+
+[checks]
+budget_tolerance = 0.02
+overlap_tolerance = 0.1
+strict = true
 
 [elements]
 source = "lattice"
@@ -246,6 +252,7 @@ detection_rel_tol = 1.0e-5
 friction_coefficient = 0.3
 viscous_coefficient = 0.1
 friction_cap = "eq21-min-mass"
+friction_law = "eq21-cap"
 cap_time_s = 0.05
 weakening_gamma = 2.0
 residual_threshold = 0.05
@@ -307,6 +314,7 @@ ModelParams every_key_params() {
   p.collision.friction_coefficient = 0.3;
   p.collision.viscous_coefficient = 0.1;
   p.collision.cap = contact::FrictionCap::eq21_min_mass;
+  p.collision.law = contact::FrictionLaw::eq21_cap;
   p.collision.cap_time_s = 0.05;
   p.collision.weakening = {2.0, 0.05};
   p.collision.containment = model::ContainmentPolicy::warn;
@@ -343,6 +351,9 @@ TEST(CaseConfig, EveryKeyReachesItsField) {
   EXPECT_EQ(c.output.interval_s, 5.5);
   EXPECT_EQ(c.output.energy_interval_s, 0.75);
   EXPECT_EQ(c.output.deflate_level, 4);
+  EXPECT_EQ(c.checks.budget_tolerance, 0.02);
+  EXPECT_EQ(c.checks.overlap_tolerance, 0.1);
+  EXPECT_TRUE(c.checks.strict);
 
   EXPECT_EQ(c.elements.source, ElementSource::lattice);
   const HexLatticeSpec& l = c.elements.lattice;
@@ -369,7 +380,7 @@ TEST(CaseConfig, EveryKeyReachesItsField) {
   EXPECT_EQ(*s0.velocity_en_m_s, Vec2(0.5, -0.25));
   EXPECT_EQ(s0.spin_rad_s, 1.0e-4);
   EXPECT_EQ(s0.bond, false);
-  EXPECT_EQ(s0.line, 40);
+  EXPECT_EQ(s0.line, 45);
   const ElementSet& s1 = c.elements.sets[1];
   EXPECT_TRUE(s1.elements.empty());
   EXPECT_EQ(s1.group, 3);
@@ -937,9 +948,9 @@ TEST(CaseConfig, EffectiveParametersListEveryKeyOnce) {
   const CaseConfig c = parse(kMinimal);
   const auto list = c.effective_parameters();
   const auto map = as_map(c);
-  // case 2 + time 4 + output 4 + elements.source 1 + lattice 11 + model parameters 40 + three
-  // uniform forcing fields (kind, turning angle, east, north) 12.
-  EXPECT_EQ(list.size(), 2u + 4u + 4u + 1u + 11u + kModelFieldCount + 12u);
+  // case 2 + time 4 + output 4 + checks 3 + elements.source 1 + lattice 11 + model parameters
+  // 41 + three uniform forcing fields (kind, turning angle, east, north) 12.
+  EXPECT_EQ(list.size(), 2u + 4u + 4u + 3u + 1u + 11u + kModelFieldCount + 12u);
   std::size_t model_keys = 0;
   for (const auto& [k, v] : list) {
     for (const char* s :

@@ -285,6 +285,7 @@ TEST(Collision, Eq21MinMassCapReversesSlidingForEqualMasses) {
     spec.friction_coefficient = 1e6;  // Coulomb limit far above the cap
     spec.cap_time_s = 0.01;
     spec.cap = cap;
+    spec.law = contact::FrictionLaw::eq21_cap;  // the printed law: the cap is reached exactly
     spec.mass1_kg = spec.mass2_kg = 2.0;
     geom::Intersection x;
     const auto r = contact::collision_force(spec, {}, {w1, w2, b1, b2}, x);
@@ -294,6 +295,46 @@ TEST(Collision, Eq21MinMassCapReversesSlidingForEqualMasses) {
       EXPECT_NEAR(dv, 0.0, 1e-12);
     } else {
       EXPECT_NEAR(dv, -0.1, 1e-12);  // reversed
+    }
+  }
+}
+
+// The two shapes of eq 21-22 in the relative velocity v, against their formulas: the pair slides
+// at v = 0.1 m/s along x, translation only (m_eff = m1 m2/(m1 + m2) = 1 kg), the Coulomb limit
+// f_max = λ F_n is set to the linear rate's force m_eff v/τ = 10 N, where the two laws differ
+// most: eq21-cap gives min(10, 10) = 10 N, the regularised law 10 tanh(1) N; at a tenth of the
+// velocity the regularised law is within (1/10)²/3 of the linear rate (tanh x = x − x³/3 + ...).
+TEST(Collision, RegularisedFrictionIsTanhOfTheCapWithTheSameSlopeAndLimit) {
+  const Outline sq = {{-0.5, -0.5}, {0.5, -0.5}, {0.5, 0.5}, {-0.5, 0.5}};
+  const Pose p1{}, p2{{0.0, 0.98}, 0.0};
+  const Outline w1 = place(sq, p1), w2 = place(sq, p2);
+  const double tau = 0.01, m_eff = 1.0;
+  for (const double v : {0.1, 0.01}) {
+    const Body b1 = body_at(p1, 2.0, 1e30, Vec2(0.0, 0.0));
+    const Body b2 = body_at(p2, 2.0, 1e30, Vec2(v, 0.0));
+    for (const auto law : {contact::FrictionLaw::eq21_cap, contact::FrictionLaw::regularised}) {
+      contact::CollisionSpec spec;
+      spec.k_N_m2 = 1e6;
+      spec.mean_side_m = 1.0;
+      spec.thickness_m = 1.0;
+      spec.cap_time_s = tau;
+      spec.law = law;
+      geom::Intersection x;
+      spec.friction_coefficient = 1.0;
+      const double f_n = contact::collision_force(spec, {}, {w1, w2, b1, b2}, x).normal_force_N;
+      ASSERT_GT(f_n, 0.0);
+      spec.friction_coefficient = m_eff * 0.1 / tau / f_n;  // f_max = 10 N
+      const auto r = contact::collision_force(spec, {}, {w1, w2, b1, b2}, x);
+      const double f_max = 10.0, f_lin = m_eff * v / tau;
+      const double want = law == contact::FrictionLaw::eq21_cap ? std::min(f_max, f_lin)
+                                                                : f_max * std::tanh(f_lin / f_max);
+      // Element 1 is dragged along +x by element 2 sliding past it; rounding only.
+      EXPECT_NEAR(r.friction.force1_N.x(), want, 1e-12 * f_max);
+      EXPECT_NEAR(r.friction.force1_N.y(), 0.0, 1e-12 * f_max);
+      EXPECT_NEAR(r.friction_power_W, want * v, 1e-12 * f_max * v);
+      if (v < 0.05) {
+        EXPECT_NEAR(r.friction.force1_N.x() / f_lin, 1.0, 0.01 / 3.0 + 1e-6);
+      }
     }
   }
 }
