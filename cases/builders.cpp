@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cases/lattice.hpp"
 #include "core/geom/quaternion.hpp"
@@ -32,14 +33,14 @@ double get(const BuilderParams& p, std::span<const BuilderParamInfo> info, std::
   return 0.0;
 }
 
-// A row of `count` regular hexagons running east, flat sides facing along the row, in the
-// gnomonic plane of (lon, lat) with x east and y north, centred there; with gap_m = 0 neighbours
-// share a side and bond, with gap_m > 0 they are apart by that distance face to face; stagger_m
-// shifts element k north by k·stagger_m (oblique contacts).
-constexpr std::array kHexRowParams = {
-    BuilderParamInfo{"count", 2, "number of hexagons (an integer in [1, 20000000])",
+// A row of `count` regular hexagons (or squares) running east, flat sides facing along the row,
+// in the gnomonic plane of (lon, lat) with x east and y north, centred there; with gap_m = 0
+// neighbours share a side and bond, with gap_m > 0 they are apart by that distance face to face;
+// stagger_m shifts element k north by k·stagger_m (oblique contacts).
+constexpr std::array kRowParams = {
+    BuilderParamInfo{"count", 2, "number of elements (an integer in [1, 20000000])",
                      model::kMaxElements},
-    BuilderParamInfo{"side_m", 1000.0, "hexagon side length, m"},
+    BuilderParamInfo{"side_m", 1000.0, "side length, m"},
     BuilderParamInfo{"gap_m", 0.0, "face-to-face gap between neighbours, m (0: bonded)"},
     BuilderParamInfo{"stagger_m", 0.0, "northward shift of element k by k times this, m"},
     BuilderParamInfo{"lon_deg", 0.0, "centre longitude, degrees east"},
@@ -48,36 +49,39 @@ constexpr std::array kHexRowParams = {
     BuilderParamInfo{"youngs_modulus_Pa", 1.0e9, "Young's modulus E, Pa"},
 };
 
-model::ElementFile hexagon_row(const BuilderParams& p, double radius_m) {
+enum class RowShape { hexagon, square };
+
+model::ElementFile polygon_row(const BuilderParams& p, double radius_m, RowShape shape) {
+  const std::string name = shape == RowShape::hexagon ? "hexagon-row" : "square-row";
   // A checked conversion: a fraction, an infinity or a count beyond the limit is refused, never
   // rounded or wrapped (an unchecked lround cast once turned -2147483649 into 2147483647).
-  const double count_value = get(p, kHexRowParams, "count");
+  const double count_value = get(p, kRowParams, "count");
   const std::optional<std::int64_t> checked =
       model::integral_in_range(count_value, 1, model::kMaxElements);
   if (!checked) {
-    throw InputError("builder hexagon-row: count = " + shortest(count_value) +
+    throw InputError("builder " + name + ": count = " + shortest(count_value) +
                      " is not allowed; allowed: an integer in [1, " +
                      std::to_string(model::kMaxElements) + "]");
   }
   const int count = static_cast<int>(*checked);
-  const double s = get(p, kHexRowParams, "side_m");
-  const double gap = get(p, kHexRowParams, "gap_m");
-  if (!(s > 0.0)) throw InputError("builder hexagon-row: side_m must be > 0");
-  if (!(gap >= 0.0)) throw InputError("builder hexagon-row: gap_m must be >= 0");
-  const double stagger = get(p, kHexRowParams, "stagger_m");
+  const double s = get(p, kRowParams, "side_m");
+  const double gap = get(p, kRowParams, "gap_m");
+  if (!(s > 0.0)) throw InputError("builder " + name + ": side_m must be > 0");
+  if (!(gap >= 0.0)) throw InputError("builder " + name + ": gap_m must be >= 0");
+  const double stagger = get(p, kRowParams, "stagger_m");
   const geom::Mat3 enu = geom::east_north_up(
-      geom::unit_from_lonlat({geom::deg_to_rad(get(p, kHexRowParams, "lon_deg")),
-                              geom::deg_to_rad(get(p, kHexRowParams, "lat_deg"))}));
+      geom::unit_from_lonlat({geom::deg_to_rad(get(p, kRowParams, "lon_deg")),
+                              geom::deg_to_rad(get(p, kRowParams, "lat_deg"))}));
   // Gnomonic plane of the centre with x east, y north.
   const auto to_sphere = [&](const geom::Vec2& v) {
     return geom::Vec3(radius_m * enu.col(2) + v.x() * enu.col(0) + v.y() * enu.col(1)).normalized();
   };
-  const double apothem = 0.5 * std::sqrt(3.0) * s;
+  const double apothem = shape == RowShape::hexagon ? 0.5 * std::sqrt(3.0) * s : 0.5 * s;
   const double pitch = 2.0 * apothem + gap;
   model::ElementFile file;
-  file.source = "builder hexagon-row";
-  file.defaults.thickness_m = get(p, kHexRowParams, "thickness_m");
-  file.defaults.youngs_modulus_Pa = get(p, kHexRowParams, "youngs_modulus_Pa");
+  file.source = "builder " + name;
+  file.defaults.thickness_m = get(p, kRowParams, "thickness_m");
+  file.defaults.youngs_modulus_Pa = get(p, kRowParams, "youngs_modulus_Pa");
   file.defaults.shear_modulus_Pa = file.defaults.youngs_modulus_Pa / 2.6;  // ν = 0.3
   // Face lines: element k spans [left(k), right(k)]; with no gap, right(k) is computed as
   // left(k + 1) so that neighbours share their vertices bit for bit and bond.
@@ -86,10 +90,16 @@ model::ElementFile hexagon_row(const BuilderParams& p, double radius_m) {
   const auto right = [&](int k) { return gap == 0.0 ? left(k + 1) : left(k) + 2.0 * apothem; };
   for (int k = 0; k < count; ++k) {
     const double l = left(k), r = right(k), c = 0.5 * (l + r), y0 = k * stagger;
-    // Pointy-top hexagon, counter-clockwise from 30°: its flat faces (x = l, x = r) face the row.
-    const std::array<geom::Vec2, 6> verts = {
-        geom::Vec2(r, y0 + 0.5 * s), geom::Vec2(c, y0 + s), geom::Vec2(l, y0 + 0.5 * s),
-        geom::Vec2(l, y0 - 0.5 * s), geom::Vec2(c, y0 - s), geom::Vec2(r, y0 - 0.5 * s)};
+    // Pointy-top hexagon, counter-clockwise from 30°, or a square, counter-clockwise from the
+    // north-east corner: their flat faces (x = l, x = r) face the row.
+    std::vector<geom::Vec2> verts;
+    if (shape == RowShape::hexagon) {
+      verts = {geom::Vec2(r, y0 + 0.5 * s), geom::Vec2(c, y0 + s), geom::Vec2(l, y0 + 0.5 * s),
+               geom::Vec2(l, y0 - 0.5 * s), geom::Vec2(c, y0 - s), geom::Vec2(r, y0 - 0.5 * s)};
+    } else {
+      verts = {geom::Vec2(r, y0 + 0.5 * s), geom::Vec2(l, y0 + 0.5 * s),
+               geom::Vec2(l, y0 - 0.5 * s), geom::Vec2(r, y0 - 0.5 * s)};
+    }
     model::ElementRecord rec;
     rec.material = file.defaults;
     for (const geom::Vec2& v : verts) {
@@ -102,9 +112,18 @@ model::ElementFile hexagon_row(const BuilderParams& p, double radius_m) {
   return file;
 }
 
+model::ElementFile hexagon_row(const BuilderParams& p, double radius_m) {
+  return polygon_row(p, radius_m, RowShape::hexagon);
+}
+
+model::ElementFile square_row(const BuilderParams& p, double radius_m) {
+  return polygon_row(p, radius_m, RowShape::square);
+}
+
 constexpr std::array kBuilders = {
-    BuilderInfo{"hexagon-row", "a row of regular hexagons, bonded (gap 0) or apart", kHexRowParams,
+    BuilderInfo{"hexagon-row", "a row of regular hexagons, bonded (gap 0) or apart", kRowParams,
                 &hexagon_row},
+    BuilderInfo{"square-row", "a row of squares, bonded (gap 0) or apart", kRowParams, &square_row},
 };
 
 }  // namespace
