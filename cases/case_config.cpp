@@ -460,6 +460,8 @@ std::vector<KeyDef> make_defs() {
   d.begin("bond");
   d.variant<contact::BondNormal>("normal", contact::bond_normal_names(),
                                  [](C& c) -> contact::BondNormal& { return c.params.bond.normal; });
+  d.variant<contact::BondCouple>("couple", contact::bond_couple_names(),
+                                 [](C& c) -> contact::BondCouple& { return c.params.bond.couple; });
   d.number("viscosity_N_s_m3", kNonNegative,
            [](C& c) -> double& { return c.params.bond.viscosity_N_s_m3; });
   strength_keys(d, [](C& c) -> contact::Strength& { return c.params.bond.strength; });

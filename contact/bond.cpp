@@ -8,7 +8,7 @@
 namespace qusi::contact {
 
 BondSpec make_bond_spec(const BondSide& s1, const BondSide& s2, double width_m,
-                        double viscosity_N_s_m3, BondNormal normal) noexcept {
+                        double viscosity_N_s_m3, BondNormal normal, BondCouple couple) noexcept {
   BondSpec spec;
   spec.width_m = width_m;
   spec.k_normal_N_m2 = series_stiffness(s1.youngs_modulus_Pa, s1.thickness_m, s1.lever_m,
@@ -18,6 +18,7 @@ BondSpec make_bond_spec(const BondSide& s1, const BondSide& s2, double width_m,
   spec.thickness_m = std::min(s1.thickness_m, s2.thickness_m);
   spec.viscosity_N_s_m3 = viscosity_N_s_m3;
   spec.normal = normal;
+  spec.couple = couple;
   return spec;
 }
 
@@ -41,25 +42,37 @@ BondResult bond_force(const BondSpec& spec, const BondGeometry& g, double durabi
   r.normal = n;
   r.midpoint_m = 0.5 * (g.a1 + g.b1);
 
-  // eq 28: damaged stiffness. Each corner carries half the side.
-  const double kn = 0.5 * w * durability * spec.k_normal_N_m2;
-  const double ks = 0.5 * w * durability * spec.k_shear_N_m2;
+  // W_b = ½ Σ_{c,c'} M_cc' Δ_cᵀ K Δ_c' with the corner coupling matrix M (eq 28: times D_b):
+  //   distributed:    M = (w_b D_b / 6) [[2, 1], [1, 2]]  (∫ of the linear Δ(s) along the side)
+  //   corner springs: M = (w_b D_b / 2) [[1, 0], [0, 1]]
+  // Both rows of M sum to w_b D_b / 2, so the force on the contact is eq 13 either way.
+  const double scale = w * durability;
+  const bool distributed = spec.couple == BondCouple::distributed;
+  const double m_self = distributed ? scale / 3.0 : 0.5 * scale;
+  const double m_other = distributed ? scale / 6.0 : 0.0;
 
-  const Vec2 x1[2] = {g.a1, g.b1};  // element 1's corner vertices
-  const Vec2 x2[2] = {g.b2, g.a2};  // element 2's paired vertices
+  const Vec2 x1[2] = {g.a1, g.b1};                   // element 1's corner vertices
+  const Vec2 x2[2] = {g.b2, g.a2};                   // element 2's paired vertices
+  const Vec2 d[2] = {x2[0] - x1[0], x2[1] - x1[1]};  // Δ_c
+  double dn[2], ds[2];
+  for (int c = 0; c < 2; ++c) {
+    dn[c] = d[c].dot(n);  // δ_n (positive = opening)
+    ds[c] = d[c].dot(s);  // δ_s
+  }
   Vec2 f_sum = Vec2::Zero();
   double dW_dphi = 0.0;  // derivative of W_b with respect to the normal's angle
   for (int c = 0; c < 2; ++c) {
-    const Vec2 d = x2[c] - x1[c];              // Δ_c
-    const double dn = d.dot(n);                // δ_n (positive = opening)
-    const double ds = d.dot(s);                // δ_s
-    const Vec2 f = kn * dn * n + ks * ds * s;  // pull on element 1's corner: (w/2) D K Δ_c
+    const int o = 1 - c;
+    // ∂W/∂Δ_c: the pull on element 1's corner c.
+    const double fn = spec.k_normal_N_m2 * (m_self * dn[c] + m_other * dn[o]);
+    const double fs = spec.k_shear_N_m2 * (m_self * ds[c] + m_other * ds[o]);
+    const Vec2 f = fn * n + fs * s;
     r.elastic.add_pair(f, x1[c], x2[c], b1, b2);
     f_sum += f;
-    r.energy_J += 0.5 * (kn * dn * dn + ks * ds * ds);
-    r.normal_energy_J += 0.5 * kn * dn * dn;
-    // dK/dφ = JK − KJ gives dW_c/dφ = −(JΔ)·(KΔ).
-    dW_dphi -= perp(d).dot(f);
+    r.energy_J += 0.5 * (fn * dn[c] + fs * ds[c]);  // W = ½ Σ_c Δ_c · ∂W/∂Δ_c
+    r.normal_energy_J += 0.5 * fn * dn[c];
+    // dK/dφ = JK − KJ and M symmetric give dW/dφ = −Σ_c (JΔ_c) · ∂W/∂Δ_c.
+    dW_dphi -= perp(d[c]).dot(f);
   }
   if (spec.normal == BondNormal::joint_centric) {
     // φ turns with element 1: generalised torque −∂W/∂θ1 gains −dW/dφ.

@@ -9,8 +9,8 @@ namespace {
 constexpr std::array kLaws = {
     LawInfo{"bond-stiffness", "6-10", "make_bond_spec / series_stiffness",
             "series normal and shear spring constants of a joint"},
-    LawInfo{"bond-corner-springs", "11-13, 15-16", "bond_force",
-            "two corner springs: force, couple, stresses, stored energy"},
+    LawInfo{"bond-elastic", "11-13, 15-16", "bond_force",
+            "distributed joint spring (or corner springs): force, couple, stresses, energy"},
     LawInfo{"bond-viscosity", "14", "bond_force (viscous)",
             "viscous damping of relative corner velocities"},
     LawInfo{"failure-criteria", "17-18, 29", "failure_mode",
@@ -34,6 +34,13 @@ constexpr std::array kBondNormals = {
                             "normal perpendicular to the shared side"},
     VariantName<BondNormal>{BondNormal::element_centric, "element-centric",
                             "normal along the line joining the centroids"},
+};
+
+constexpr std::array kBondCouples = {
+    VariantName<BondCouple>{BondCouple::distributed, "distributed",
+                            "eq 12-13 spring along the side, couple k w_b³/12"},
+    VariantName<BondCouple>{BondCouple::corner_springs, "corner-springs",
+                            "two springs of k w_b/2 at the corners, couple k w_b³/4"},
 };
 
 constexpr std::array kDurabilityModes = {
@@ -63,6 +70,9 @@ std::span<const LawInfo> laws() noexcept {
 }
 std::span<const VariantName<BondNormal>> bond_normal_names() noexcept {
   return kBondNormals;
+}
+std::span<const VariantName<BondCouple>> bond_couple_names() noexcept {
+  return kBondCouples;
 }
 std::span<const VariantName<DurabilityMode>> durability_mode_names() noexcept {
   return kDurabilityModes;

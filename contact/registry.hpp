@@ -33,6 +33,7 @@ struct VariantName {
 };
 
 std::span<const VariantName<BondNormal>> bond_normal_names() noexcept;
+std::span<const VariantName<BondCouple>> bond_couple_names() noexcept;
 std::span<const VariantName<DurabilityMode>> durability_mode_names() noexcept;
 std::span<const VariantName<TransitionRule>> transition_rule_names() noexcept;
 std::span<const VariantName<FrictionCap>> friction_cap_names() noexcept;

@@ -52,6 +52,19 @@ Hexagon hexagon(const cases::CaseConfig& c) {
           param(c, "youngs_modulus_Pa", 1.0e9)};
 }
 
+// The builder's square (square-row) from its parameters alone, like Hexagon.
+struct Square {
+  double side_m, thickness_m, density_kg_m3, youngs_Pa;
+  double mass_kg() const { return density_kg_m3 * thickness_m * side_m * side_m; }
+  /// Polar moment of the lamina about its centre: m (a² + a²)/12.
+  double spin_inertia_kg_m2() const { return mass_kg() * side_m * side_m / 6.0; }
+};
+
+Square square(const cases::CaseConfig& c) {
+  return {param(c, "side_m", 1000.0), param(c, "thickness_m", 1.0), model::Material{}.density_kg_m3,
+          param(c, "youngs_modulus_Pa", 1.0e9)};
+}
+
 double radius(const World& w) {
   return w.params().planet.radius_m;
 }
@@ -346,52 +359,102 @@ std::vector<Check> bond_checks(const cases::CaseConfig& c, const World& w, const
 }
 
 // ---- scissor mode -----------------------------------------------------------------------------
+//
+// Two identical squares (side a, thickness h, mass m = ρ h a², I = m a²/6) share the side x = 0
+// of element 0's plane; they counter-rotate by +θ and −θ about their own centroids (−a/2, 0) and
+// (a/2, 0), which stay put (the net force is zero, below). A point (0, s) of the joint,
+// s ∈ [−a/2, a/2], moves with element 0 by θ ẑ × (a/2, s) = θ (−s, a/2) and with element 1 by
+// −θ ẑ × (−a/2, s) = θ (s, a/2): the joint opens by Δ(s) = (2θ s, 0), linear, with zero mean, so
+// eq 13 gives no force and only the couple acts. Stored energy, with eq 9's k = E h/(a/2 + a/2)
+// = E h / a per unit length:
+//   distributed (eq 12-13):  W_b = ½ ∫ k (2θ s)² ds = k a³ θ²/6,
+//   corner springs:          W_b = 2 · ½ (k a/2)(θ a)² = k a³ θ²/2.
+// Kinetic energy 2 · ½ I θ̇². Lagrange: 2 I θ̈ = −2 (k a³/6) θ, so
+//   ω² = k a³ / (6 I) = (E h / a) a³ / (m a²) = E h / m         (distributed),
+//   ω² = k a³ / (2 I) = 3 E h / m                              (corner springs),
+// independent of a; θ(t) = (s₀/ω) sin ωt for an initial spin s₀. A zero-energy hinge would give
+// ω = 0. The geometric nonlinearity is O(θ²) = 1e-10 and the sphere's O((a/R)²) = 2.5e-8.
+double scissor_omega(const cases::CaseConfig& c) {
+  const Square q = square(c);
+  const double factor = c.params.bond.couple == contact::BondCouple::distributed ? 1.0 : 3.0;
+  return std::sqrt(factor * q.youngs_Pa * q.thickness_m / q.mass_kg());
+}
 
-// (δ, δ̇/ω) of both elements as corner displacements (m); ω from the case's own numbers is
-// only the unit of the rate terms.
+// (δ, δ̇/ω) of both elements as corner displacements (m); ω from the model's own numbers (the
+// same formula, k a³/(c I) with the bond's k and the body's I) is only the unit of the rate terms.
 std::vector<double> scissor_measure(const World& w, double t, const Vector& y) {
   const double lever = w.body(0).bounding_radius_m;
-  const double om =
-      std::sqrt(w.bonds().front().spec.k_normal_N_m2 * std::pow(w.bonds().front().spec.width_m, 3) /
-                (2.0 * w.body(0).spin_inertia_kg_m2));
+  const auto& spec = w.bonds().front().spec;
+  const double c = spec.couple == contact::BondCouple::distributed ? 6.0 : 2.0;
+  const double om = std::sqrt(spec.k_normal_N_m2 * std::pow(spec.width_m, 3) /
+                              (c * w.body(0).spin_inertia_kg_m2));
   return {lever * spin_angle(w, 0, t, y), lever * spin_angle(w, 1, t, y),
           lever * w.omega(0, t, y).z() / om, lever * w.omega(1, t, y).z() / om};
 }
 
-// Counter-rotation about the own centroids: corners move ±δ w_b along the normal, a pure couple:
-// 2 I δ̈ = −k*_n w_b³ δ → ω² = k*_n w_b³ / (2 I); δ(t) = (s/ω) sin ωt.
 std::vector<double> scissor_reference(const cases::CaseConfig& c, const World& w, const Vector& y0,
                                       double t) {
-  const Hexagon h = hexagon(c);
-  const double k = h.bond_stiffness_N_m() / h.side_m;  // per unit length
-  const double om = std::sqrt(k * std::pow(h.side_m, 3) / (2.0 * h.spin_inertia_kg_m2()));
+  const double om = scissor_omega(c);
   const double s0 = w.omega(0, 0.0, y0).z(), s1 = w.omega(1, 0.0, y0).z();
   const double lever = w.body(0).bounding_radius_m;
   return {lever * s0 / om * std::sin(om * t), lever * s1 / om * std::sin(om * t),
           lever * s0 / om * std::cos(om * t), lever * s1 / om * std::cos(om * t)};
 }
 
+// θ, centroid drift, θ̇ (for the Hermite crossings).
 std::vector<double> scissor_probe(const World& w, double t, const Vector& y) {
   const Vector y0 = w.initial_state();
   const double drift = (centroid(w, 0, t, y) - centroid(w, 0, 0.0, y0)).norm();
-  return {spin_angle(w, 0, t, y), drift};
+  return {spin_angle(w, 0, t, y), drift, w.omega(0, t, y).z()};
+}
+
+// Upward zero crossings of column x located on the cubic Hermite interpolant of (x, ẋ) over each
+// step, O(dt⁴) accurate where linear interpolation is O(dt²) (too coarse for a 1e-5 period).
+std::vector<double> hermite_upward_crossings(const Trace& tr, std::size_t x, std::size_t v) {
+  std::vector<double> out;
+  for (std::size_t k = 1; k < tr.t.size(); ++k) {
+    const double x0 = tr.values[k - 1][x], x1 = tr.values[k][x];
+    if (!(x0 < 0.0 && x1 >= 0.0)) continue;
+    const double h = tr.t[k] - tr.t[k - 1];
+    const double m0 = h * tr.values[k - 1][v], m1 = h * tr.values[k][v];
+    const auto p = [&](double u) {
+      const double u2 = u * u, u3 = u2 * u;
+      return (2 * u3 - 3 * u2 + 1) * x0 + (u3 - 2 * u2 + u) * m0 + (-2 * u3 + 3 * u2) * x1 +
+             (u3 - u2) * m1;
+    };
+    const auto dp = [&](double u) {
+      const double u2 = u * u;
+      return (6 * u2 - 6 * u) * x0 + (3 * u2 - 4 * u + 1) * m0 + (-6 * u2 + 6 * u) * x1 +
+             (3 * u2 - 2 * u) * m1;
+    };
+    double u = -x0 / (x1 - x0);                        // linear estimate
+    for (int it = 0; it < 8; ++it) u -= p(u) / dp(u);  // Newton on the monotone cubic
+    out.push_back(tr.t[k - 1] + h * u);
+  }
+  return out;
 }
 
 std::vector<Check> scissor_checks(const cases::CaseConfig& c, const World& w, const Trace& tr) {
-  const Hexagon h = hexagon(c);
-  const double k = h.bond_stiffness_N_m() / h.side_m;
-  const double om = std::sqrt(k * std::pow(h.side_m, 3) / (2.0 * h.spin_inertia_kg_m2()));
+  const Square q = square(c);
+  const double om = scissor_omega(c);
+  const bool distributed = c.params.bond.couple == contact::BondCouple::distributed;
   double amp = 0.0, drift = 0.0;
   for (const auto& v : tr.values) {
     amp = std::max(amp, std::abs(v[0]));
     drift = std::max(drift, v[1]);
   }
-  const double corner = amp * h.side_m;
-  return {make_check("period / (2π/ω) − 1",
-                     mean_period(upward_crossings(tr, 0)) * om / (2 * geom::kPi) - 1.0, 2e-3,
-                     "ω² = k*_n w_b³/(2I); a zero-energy hinge would give no oscillation"),
-          make_check("centroid drift / corner amplitude", drift / corner, 1e-2,
-                     "the mode is a pure couple: the centroids stay put to second order")};
+  const double corner = amp * q.side_m;
+  return {
+      make_check("period / (2π/ω) − 1",
+                 mean_period(hermite_upward_crossings(tr, 0, 2)) * om / (2 * geom::kPi) - 1.0, 1e-5,
+                 std::string(distributed ? "ω² = E h / m (distributed law, eq 12-13)"
+                                         : "ω² = 3 E h / m (corner springs)") +
+                     ", derived in analytic_cases.cpp; lie-rk4's phase error (ω dt)⁴/120 < "
+                     "1e-6, Hermite crossings O((ω dt)⁴/384) per crossing over ten periods, "
+                     "the sphere 2.5e-8: 1e-5 leaves a factor 10, and the other couple law "
+                     "is off by √3 − 1 = 0.73"),
+      make_check("centroid drift / corner amplitude", drift / corner, 1e-2,
+                 "the mode is a pure couple: the centroids stay put to second order")};
   (void)w;
 }
 
@@ -527,9 +590,7 @@ double bond_period(const cases::CaseConfig& c) {
 }
 
 double scissor_period(const cases::CaseConfig& c) {
-  const Hexagon h = hexagon(c);
-  const double k = h.bond_stiffness_N_m() / h.side_m;
-  return 2.0 * geom::kPi / std::sqrt(k * std::pow(h.side_m, 3) / (2.0 * h.spin_inertia_kg_m2()));
+  return 2.0 * geom::kPi / scissor_omega(c);
 }
 
 double inertial_period(const cases::CaseConfig& c) {
@@ -542,9 +603,8 @@ double inertial_period(const cases::CaseConfig& c) {
 // (1.5e-10 m per step of free drift and of drag with Coriolis, 2e-10 m per inertial step,
 // measured as the plateaus of the convergence sweeps), on top of 1e-8 m; the straight drag
 // case's point-mass reference itself plateaus at 1e-6 m; the bonded-pair references are linear, the
-// model's corner springs are not: their geometric nonlinearity is (amplitude/size) ~ 1e-6 of the
-// 1-2 cm amplitudes (1e-8 m for the normal mode, 3e-8 m for the scissor mode's corner
-// displacement).
+// model's bond law is not: its geometric nonlinearity is (amplitude/size) ~ 1e-6 of the 1-2 cm
+// amplitudes (1e-8 m for the normal mode, 3e-8 m for the scissor mode's corner displacement).
 constexpr std::array kCases = {
     AnalyticCase{"verify-drift-great-circle", "free drift without spin on a great circle", true,
                  true, true, true, "m", 1e-8, 1.5e-10, 1e-12, &no_period, &drift_measure,
@@ -576,6 +636,10 @@ constexpr std::array kCases = {
     AnalyticCase{"verify-bond-scissor", "rotational (scissor) mode of a bonded pair", true, true,
                  true, true, "m", 3e-8, 0.0, 3e-8, &scissor_period, &scissor_measure,
                  &scissor_reference, &scissor_probe, &scissor_checks},
+    AnalyticCase{"verify-bond-scissor-corner-springs",
+                 "scissor mode with the corner-spring bond law", true, true, true, true, "m", 3e-8,
+                 0.0, 3e-8, &scissor_period, &scissor_measure, &scissor_reference, &scissor_probe,
+                 &scissor_checks},
     AnalyticCase{"verify-collision-head-on", "head-on elastic collision", false, true, true, false,
                  "m/s", 1e-9, 0.0, 3e-8, &no_period, &velocities_measure, &swapped_reference,
                  &collision_probe, &head_on_checks},

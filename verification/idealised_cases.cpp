@@ -308,23 +308,31 @@ struct BondReference {
 
 // Element 0 fixed at the origin of its plane, element 1's centroid at (L, 0); element 1 translated
 // by (a, b) (along and across the row) and turned by θ about its own centroid. Its corners start at
-// r± = (−d, ±w/2) from its centroid, on element 0's corners; each corner is a spring of (w/2) k
-// (DESIGN.md item 3) with δ_n, δ_s its displacement along the normal and ŝ = n̂ turned +90°.
-BondReference single_bond(const HexPair& p, bool element_centric, double a, double b,
-                          double theta) {
+// r± = (−d, ±w/2) from its centroid, on element 0's corners, and move by Δ± with δ_n, δ_s their
+// components along the normal and ŝ = n̂ turned +90°. The force on the contact is eq 13 from the
+// mean displacement; the energy (DESIGN.md item 3) is, per component with stiffness k,
+// (w k/6)(δ₊² + δ₊δ₋ + δ₋²) for the distributed law and (w k/4)(δ₊² + δ₋²) for corner springs.
+BondReference single_bond(const HexPair& p, bool element_centric, bool distributed, double a,
+                          double b, double theta) {
   const double w = p.w(), d = p.d(), big_l = p.centre_distance();
   const Vec2 n = element_centric ? Vec2(big_l + a, b).normalized() : Vec2(1.0, 0.0);
   const Vec2 s = geom::perp(n);
   const double c = std::cos(theta), sn = std::sin(theta);
   BondReference r{0.0, 0.0, 0.0, 0.0};
-  for (double sign : {1.0, -1.0}) {
-    const Vec2 r0(-d, sign * 0.5 * w);
+  double dn[2], ds[2];
+  for (int k = 0; k < 2; ++k) {
+    const Vec2 r0(-d, (k == 0 ? 0.5 : -0.5) * w);
     const Vec2 delta = Vec2(a, b) + Vec2(c * r0.x() - sn * r0.y(), sn * r0.x() + c * r0.y()) - r0;
-    const double dn = delta.dot(n), ds = delta.dot(s);
-    r.normal_force -= 0.5 * w * p.kn() * dn;  // F⊥ = −f·n̂, compressive positive
-    r.sigma_s -= 0.5 * w * p.ks() * ds / (w * p.h);
-    r.energy += 0.25 * w * (p.kn() * dn * dn + p.ks() * ds * ds);
+    dn[k] = delta.dot(n);
+    ds[k] = delta.dot(s);
+    r.normal_force -= 0.5 * w * p.kn() * dn[k];  // F⊥ = −f·n̂, compressive positive
+    r.sigma_s -= 0.5 * w * p.ks() * ds[k] / (w * p.h);
   }
+  const auto quad = [&](const double* x) {
+    return distributed ? w / 6.0 * (x[0] * x[0] + x[0] * x[1] + x[1] * x[1])
+                       : 0.25 * w * (x[0] * x[0] + x[1] * x[1]);
+  };
+  r.energy = p.kn() * quad(dn) + p.ks() * quad(ds);
   r.sigma_n = r.normal_force / (w * p.h);  // eq 15
   return r;
 }
@@ -335,13 +343,14 @@ void evaluate_single_bond(const IdealisedRecord& rec, std::vector<Check>& checks
   const HexPair p = hex_pair(c);
   const Rates r1 = rates(c, 1);
   const bool ec = c.params.bond.normal == contact::BondNormal::element_centric;
+  const bool distributed = c.params.bond.couple == contact::BondCouple::distributed;
   const Series& s = rec.series;
   const PairId pr{0, 1};
   const auto t = s.column("t_s");
   std::vector<double> sn_ref, ss_ref, w_ref;
   for (double tk : t) {
-    const BondReference b =
-        single_bond(p, ec, r1.velocity_en.x() * tk, r1.velocity_en.y() * tk, r1.spin * tk);
+    const BondReference b = single_bond(p, ec, distributed, r1.velocity_en.x() * tk,
+                                        r1.velocity_en.y() * tk, r1.spin * tk);
     sn_ref.push_back(b.sigma_n);
     ss_ref.push_back(b.sigma_s);
     w_ref.push_back(b.energy);
@@ -354,10 +363,12 @@ void evaluate_single_bond(const IdealisedRecord& rec, std::vector<Check>& checks
   checks.push_back(at_most("σ_s − closed form, max / stress scale",
                            max_abs_diff(s.column(col(pr, "sigma_s_Pa")), ss_ref) / stress_scale,
                            1e-6, "σ_s = −k*_s mean(δ_s)/h (eq 10, 16); " + kSphere));
-  checks.push_back(at_most(
-      "W_b − closed form, max / max W_b",
-      max_abs_diff(s.column(col(pr, "energy_J")), w_ref) / w_scale, 1e-6,
-      "W_b = Σ_c ¼ w (k_n δ_n² + k_s δ_s²), corner springs (DESIGN.md item 3); " + kSphere));
+  checks.push_back(
+      at_most("W_b − closed form, max / max W_b",
+              max_abs_diff(s.column(col(pr, "energy_J")), w_ref) / w_scale, 1e-6,
+              std::string(distributed ? "W_b = (w/6) Σ k (δ₊² + δ₊δ₋ + δ₋²), distributed law"
+                                      : "W_b = Σ_c ¼ w (k_n δ_n² + k_s δ_s²), corner springs") +
+                  " (DESIGN.md item 3); " + kSphere));
   checks.push_back(at_most("bond failures", static_cast<double>(rec.events.size()), 0.0,
                            "strengths of 1e12 Pa: the bond must stay intact"));
   checks.push_back(budget_check(
@@ -393,11 +404,15 @@ void evaluate_single_bond(const IdealisedRecord& rec, std::vector<Check>& checks
     // The joint-centric σ_n is rounding and sphere noise (~1e-9 of the stress scale): no metric.
     if (ec) add_metric(metrics, c, "normal_stress_end_Pa", sn_end, 1e-9 * stress_scale, kKinematic);
   } else if (r1.spin != 0.0) {
+    // Corners at (∓θ w/2, −θ d): the couple k_n w³θ²/(2c), c = 12 distributed (∫ over the
+    // side) or 4 (corner springs), plus the shear of the uniform −θ d.
     const double th = r1.spin * te;
-    const double small = p.kn() * std::pow(p.w(), 3) * th * th / 8.0 +
+    const double couple_c = distributed ? 12.0 : 4.0;
+    const double small = p.kn() * std::pow(p.w(), 3) * th * th / (2.0 * couple_c) +
                          p.ks() * p.w() * p.d() * p.d() * th * th / 2.0;
-    checks.push_back(within("W_b / (k_n w³θ²/8 + k_s w d²θ²/2) − 1 at the end", w_end / small - 1.0,
-                            th * th,
+    checks.push_back(within(std::string("W_b / (k_n w³θ²/") + (distributed ? "24" : "8") +
+                                " + k_s w d²θ²/2) − 1 at the end",
+                            w_end / small - 1.0, th * th,
                             "the small-angle corner displacements (∓θ w/2, −θ d) drop terms of "
                             "relative order θ² (sin θ = θ − θ³/6, 1 − cos θ = θ²/2)"));
     add_metric(metrics, c, "shear_stress_end_Pa", s.rows[last][s.index(col(pr, "sigma_s_Pa"))],
@@ -482,9 +497,9 @@ void evaluate_bond_vs_collision(const IdealisedRecord& rec, std::vector<Check>& 
   std::vector<double> fb, fc, wb, wc;
   for (double tk : t) {
     const double d = v * tk;
-    fb.push_back(p.kn() * p.w() * d);                                   // eq 13
-    fc.push_back(p.kn() / p.s * p.overlap_m2(d) * p.chord_m(d));        // eq 19, γ = 1/s̄
-    wb.push_back(0.5 * p.kn() * p.w() * d * d);                         // corner springs
+    fb.push_back(p.kn() * p.w() * d);                             // eq 13
+    fc.push_back(p.kn() / p.s * p.overlap_m2(d) * p.chord_m(d));  // eq 19, γ = 1/s̄
+    wb.push_back(0.5 * p.kn() * p.w() * d * d);                   // uniform Δ: either couple law
     wc.push_back(p.kn() * std::pow(p.overlap_m2(d), 2) / (2.0 * p.s));  // eq 31
   }
   const auto fb_m = s.column(col(bond, "normal_force_N"));

@@ -40,6 +40,8 @@ enum class ContainmentPolicy : std::uint8_t { stop, warn };
 
 struct BondParams {
   contact::BondNormal normal = contact::BondNormal::joint_centric;
+  /// Distributed joint spring (eq 12-13) or two corner springs (DESIGN.md item 3).
+  contact::BondCouple couple = contact::BondCouple::distributed;
   double viscosity_N_s_m3 = 0.0;         ///< η, eq 14
   contact::Strength strength;            ///< σ_c, σ_t, μ, f_r, mode, D_c° (eq 17-18, 27-29)
   contact::TransitionParams transition;  ///< α, β, rule (eq 32-35)

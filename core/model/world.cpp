@@ -155,8 +155,8 @@ BondContact World::make_bond(const Bond& seed) const {
                              ei.material.thickness_m, lever(ei, seed.side_i)};
   const contact::BondSide sj{ej.material.youngs_modulus_Pa, ej.material.shear_modulus_Pa,
                              ej.material.thickness_m, lever(ej, seed.side_j)};
-  b.spec =
-      contact::make_bond_spec(si, sj, width, params_.bond.viscosity_N_s_m3, params_.bond.normal);
+  b.spec = contact::make_bond_spec(si, sj, width, params_.bond.viscosity_N_s_m3,
+                                   params_.bond.normal, params_.bond.couple);
   const bool coast = ei.kind == ElementKind::coast || ej.kind == ElementKind::coast;
   b.strength = coast ? params_.coast.strength : params_.bond.strength;
   b.permanent = ei.kind == ElementKind::control || ej.kind == ElementKind::control;
@@ -345,8 +345,8 @@ double World::max_stiffness_rate2() const {
     return motion_[e] == Motion::free ? 1.0 / bodies_[e].spin_inertia_kg_m2 : 0.0;
   };
   for (const BondContact& b : bonds_) {
-    // Both corner springs act on the relative motion; rotation adds compliance through the
-    // lever r ≈ the element's bounding radius.
+    // The whole side's spring k w_b acts on the relative motion (an upper bound for either
+    // couple law); rotation adds compliance through the lever r ≈ the element's bounding radius.
     const double k = std::max(b.spec.k_normal_N_m2, b.spec.k_shear_N_m2) * b.spec.width_m;
     const double ri = bodies_[b.i].bounding_radius_m, rj = bodies_[b.j].bounding_radius_m;
     w2 = std::max(w2, k * (inv_m(b.i) + inv_m(b.j) + ri * ri * inv_i(b.i) + rj * rj * inv_i(b.j)));

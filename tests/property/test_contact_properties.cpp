@@ -278,7 +278,8 @@ struct BondCase {
   double size = 1.0;
 };
 
-rc::Gen<BondCase> gen_bond(contact::BondNormal normal, double max_strain) {
+rc::Gen<BondCase> gen_bond(contact::BondNormal normal, double max_strain,
+                           contact::BondCouple couple) {
   return rc::gen::exec([=] {
     BondCase bc;
     const Outline poly = *gen_convex(*rc::gen::inRange(5, 30) / 10.0);
@@ -301,6 +302,7 @@ rc::Gen<BondCase> gen_bond(contact::BondNormal normal, double max_strain) {
         1e6 * *rc::gen::inRange(1, 100);  // ≠ k_n: exercises the orientation terms
     bc.spec.thickness_m = 1.0;
     bc.spec.normal = normal;
+    bc.spec.couple = couple;
     bc.durability = *rc::gen::inRange(10, 101) / 100.0;
     return bc;
   });
@@ -313,8 +315,24 @@ contact::BondResult evaluate_bond(const BondCase& bc, const Pose& p1, const Pose
   return contact::bond_force(bc.spec, bond_geometry(bc.bp, p1, p2, d1, d2), bc.durability);
 }
 
-void check_bond_gradient(contact::BondNormal normal) {
-  const BondCase bc = *gen_bond(normal, 1e-2);
+// Either bond normal and either couple law (DESIGN.md item 3), drawn per test case.
+contact::BondNormal any_normal() {
+  return *rc::gen::element(contact::BondNormal::joint_centric,
+                           contact::BondNormal::element_centric);
+}
+contact::BondCouple any_couple() {
+  return *rc::gen::element(contact::BondCouple::distributed, contact::BondCouple::corner_springs);
+}
+
+// The wrench is −∇W_b to 1e-6 of the force scale (torques of the force times the size). fd_wrench
+// is Richardson-extrapolated central differences with a step of 1e-6 of the element size: its
+// truncation error is O(step⁴), negligible, and its rounding error is that of W over the step,
+// ~1e-9 of the force (vertices ~10 m from the origin carry 1e-15 m of rounding against
+// displacements of 1e-2 of the size). 1e-6 leaves a factor 1000 over that, while a missing
+// orientation term is O(strain) = 1e-2 and corner forces of the wrong couple law are O(1) in the
+// torques.
+void check_bond_gradient(contact::BondNormal normal, contact::BondCouple couple) {
+  const BondCase bc = *gen_bond(normal, 1e-2, couple);
   const auto r = evaluate_bond(bc, bc.p1, bc.p2);
   RC_PRE(r.elastic.force1_N.norm() > 0.0);
   const auto fd =
@@ -324,17 +342,48 @@ void check_bond_gradient(contact::BondNormal normal) {
 }
 
 RC_GTEST_PROP(BondProperty, JointCentricForceIsMinusEnergyGradient, ()) {
-  check_bond_gradient(contact::BondNormal::joint_centric);
+  check_bond_gradient(contact::BondNormal::joint_centric, contact::BondCouple::distributed);
 }
 
 RC_GTEST_PROP(BondProperty, ElementCentricForceIsMinusEnergyGradient, ()) {
-  check_bond_gradient(contact::BondNormal::element_centric);
+  check_bond_gradient(contact::BondNormal::element_centric, contact::BondCouple::distributed);
+}
+
+RC_GTEST_PROP(BondProperty, JointCentricCornerSpringsForceIsMinusEnergyGradient, ()) {
+  check_bond_gradient(contact::BondNormal::joint_centric, contact::BondCouple::corner_springs);
+}
+
+RC_GTEST_PROP(BondProperty, ElementCentricCornerSpringsForceIsMinusEnergyGradient, ()) {
+  check_bond_gradient(contact::BondNormal::element_centric, contact::BondCouple::corner_springs);
+}
+
+// W⊥_b (eq 33) is the k_n part of W_b: W_b − W⊥_b is the same bond's energy with k_n = 0.
+RC_GTEST_PROP(BondProperty, NormalEnergyIsTheNormalSpringPart, ()) {
+  const BondCase bc = *gen_bond(any_normal(), 1e-2, any_couple());
+  const auto r = evaluate_bond(bc, bc.p1, bc.p2);
+  BondCase shear_only = bc;
+  shear_only.spec.k_normal_N_m2 = 0.0;
+  const auto s = evaluate_bond(shear_only, bc.p1, bc.p2);
+  RC_ASSERT(std::abs(r.energy_J - r.normal_energy_J - s.energy_J) <= 1e-12 * r.energy_J);
+  RC_ASSERT(s.normal_energy_J == 0.0);
+  RC_ASSERT(r.normal_energy_J >= 0.0);
+}
+
+// Eq 13 and eq 15-16 do not depend on the couple law: the corner forces sum to w_b D_b K Δ̄.
+RC_GTEST_PROP(BondProperty, StressesAreTheSameForBothCouples, ()) {
+  BondCase bc = *gen_bond(any_normal(), 1e-2, contact::BondCouple::distributed);
+  const auto a = evaluate_bond(bc, bc.p1, bc.p2);
+  bc.spec.couple = contact::BondCouple::corner_springs;
+  const auto b = evaluate_bond(bc, bc.p1, bc.p2);
+  const double scale = std::abs(a.sigma_n_Pa) + std::abs(a.sigma_s_Pa);
+  RC_ASSERT(std::abs(a.sigma_n_Pa - b.sigma_n_Pa) <= 1e-12 * scale);
+  RC_ASSERT(std::abs(a.sigma_s_Pa - b.sigma_s_Pa) <= 1e-12 * scale);
+  RC_ASSERT(std::abs(a.normal_force_N - b.normal_force_N) <=
+            1e-12 * scale * bc.spec.width_m * bc.spec.thickness_m);
 }
 
 RC_GTEST_PROP(BondProperty, ActionEqualsReactionAndNoNetTorque, ()) {
-  const auto normal =
-      *rc::gen::element(contact::BondNormal::joint_centric, contact::BondNormal::element_centric);
-  BondCase bc = *gen_bond(normal, 1e-2);
+  BondCase bc = *gen_bond(any_normal(), 1e-2, any_couple());
   bc.spec.viscosity_N_s_m3 = 1e3;
   const Body b1 = body_at(bc.p1, 2.0, 1.0, Vec2(0.1, 0.2), 0.05);
   const Body b2 = body_at(bc.p2, 1.0, 3.0, Vec2(-0.3, 0.1), -0.02);
@@ -353,9 +402,7 @@ RC_GTEST_PROP(BondProperty, ActionEqualsReactionAndNoNetTorque, ()) {
 // A rigid motion of a bonded pair at rest gives no bond force; a rigid motion of a stressed pair
 // turns its force.
 RC_GTEST_PROP(BondProperty, ObjectiveUnderRigidMotion, ()) {
-  const auto normal =
-      *rc::gen::element(contact::BondNormal::joint_centric, contact::BondNormal::element_centric);
-  const BondCase bc = *gen_bond(normal, 1e-2);
+  const BondCase bc = *gen_bond(any_normal(), 1e-2, any_couple());
   const double a = *rc::gen::inRange(0, 6283) / 1000.0;
   const Vec2 shift(*rc::gen::inRange(-100, 100) / 7.0, *rc::gen::inRange(-100, 100) / 7.0);
   const auto move = [&](const Pose& p) { return Pose{rotate(p.c, a) + shift, p.theta + a}; };
@@ -373,10 +420,14 @@ RC_GTEST_PROP(BondProperty, ObjectiveUnderRigidMotion, ()) {
 }
 
 // A relative rotation about the bond midpoint costs energy (no zero-energy hinge, DESIGN.md 3).
+// Turning element 1 by +φ and element 2 by −φ about the midpoint moves the paired corners apart by
+// Δ_1 = −Δ_2 = (R(−φ) − R(φ))(∓ w/2 t̂), |Δ_c| = w sin φ exactly, so W_b = c w D_b Δ_1ᵀKΔ_1 with
+// c = 1/6 (distributed: (w D/6)(δ² − δ² + δ²) per component) or 1/2 (corner springs), bracketed
+// by k_min and k_max. Tolerance 1e-9: vertex rounding (1e-16 of metre-scale positions) on
+// displacements ≥ 1e-5 m.
 RC_GTEST_PROP(BondProperty, CounterRotationAboutMidpointCostsEnergy, ()) {
-  const auto normal =
-      *rc::gen::element(contact::BondNormal::joint_centric, contact::BondNormal::element_centric);
-  const BondCase bc = *gen_bond(normal, 1e-2);
+  const auto couple = any_couple();
+  const BondCase bc = *gen_bond(any_normal(), 1e-2, couple);
   const double phi = *rc::gen::inRange(1, 100) * 1e-5;  // rad
   const int n1 = static_cast<int>(bc.bp.local1.size());
   const Vec2 mid = 0.5 * (bc.bp.local1[bc.bp.side1] + bc.bp.local1[(bc.bp.side1 + 1) % n1]);
@@ -384,15 +435,17 @@ RC_GTEST_PROP(BondProperty, CounterRotationAboutMidpointCostsEnergy, ()) {
     return Pose{mid + rotate(p.c - mid, ang), p.theta + ang};
   };
   const auto r = evaluate_bond(bc, about_mid(Pose{}, phi), about_mid(bc.bp.pose2, -phi));
-  // Both corners separate by ~ w φ: the energy is at least the shear/normal springs' minimum.
   const double k_min = std::min(bc.spec.k_normal_N_m2, bc.spec.k_shear_N_m2);
+  const double k_max = std::max(bc.spec.k_normal_N_m2, bc.spec.k_shear_N_m2);
   const double w = bc.spec.width_m;
-  const double expected_min = 0.25 * k_min * bc.durability * w * (w * phi) * (w * phi) * 0.5;
-  RC_ASSERT(r.energy_J >= expected_min);
+  const double c = couple == contact::BondCouple::distributed ? 1.0 / 6.0 : 0.5;
+  const double d2 = std::pow(w * std::sin(phi), 2);
+  RC_ASSERT(r.energy_J >= c * w * bc.durability * k_min * d2 * (1.0 - 1e-9));
+  RC_ASSERT(r.energy_J <= c * w * bc.durability * k_max * d2 * (1.0 + 1e-9));
 }
 
 RC_GTEST_PROP(BondProperty, ViscousDissipationIsNonNegativeAndZeroForRigidMotion, ()) {
-  BondCase bc = *gen_bond(contact::BondNormal::joint_centric, 1e-2);
+  BondCase bc = *gen_bond(contact::BondNormal::joint_centric, 1e-2, any_couple());
   bc.spec.viscosity_N_s_m3 = *rc::gen::inRange(1, 1000) * 10.0;
   const Body b1 =
       body_at(bc.p1, 2.0, 1.0, Vec2(*rc::gen::inRange(-9, 9), 0.3), 0.1 * *rc::gen::inRange(-9, 9));

@@ -119,6 +119,7 @@ std::vector<Field> model_fields() {
       {"drag.water_density_kg_m3", [](P p) { return p.drag.water_density_kg_m3; }},
       {"drag.water_drag_coefficient", [](P p) { return p.drag.water_drag_coefficient; }},
       {"bond.normal", [](P p) { return as_number(p.bond.normal); }},
+      {"bond.couple", [](P p) { return as_number(p.bond.couple); }},
       {"bond.viscosity_N_s_m3", [](P p) { return p.bond.viscosity_N_s_m3; }},
       {"bond.compressive_strength_Pa", [](P p) { return p.bond.strength.compressive_Pa; }},
       {"bond.tensile_strength_Pa", [](P p) { return p.bond.strength.tensile_Pa; }},
@@ -157,8 +158,8 @@ std::vector<Field> model_fields() {
 }
 
 // Every ModelParams field counted by hand from core/model/params.hpp (planet 3, equations and
-// coriolis 2, drag 4, bond 12, collision 8, coast 8, control 3).
-constexpr std::size_t kModelFieldCount = 40;
+// coriolis 2, drag 4, bond 13, collision 8, coast 8, control 3).
+constexpr std::size_t kModelFieldCount = 41;
 
 // Sets every documented key of the fixed tables to a value that differs from its default.
 constexpr std::string_view kEveryKey = R"(
@@ -230,6 +231,7 @@ water_drag_coefficient = 4.0e-3
 
 [bond]
 normal = "element-centric"
+couple = "corner-springs"
 viscosity_N_s_m3 = 1.0e5
 compressive_strength_Pa = 3.0e6
 tensile_strength_Pa = -1.0e6
@@ -300,6 +302,7 @@ ModelParams every_key_params() {
   p.coriolis = false;
   p.drag = {1.2, 1.5e-3, 1025.0, 4.0e-3};
   p.bond.normal = contact::BondNormal::element_centric;
+  p.bond.couple = contact::BondCouple::corner_springs;
   p.bond.viscosity_N_s_m3 = 1.0e5;
   p.bond.strength = {3.0e6, -1.0e6, 0.6, 0.5, contact::DurabilityMode::abrupt, 0.2};
   p.bond.transition = {0.5, 0.25, contact::TransitionRule::eq34_literal};
@@ -937,7 +940,7 @@ TEST(CaseConfig, EffectiveParametersListEveryKeyOnce) {
   const CaseConfig c = parse(kMinimal);
   const auto list = c.effective_parameters();
   const auto map = as_map(c);
-  // case 2 + time 4 + output 4 + elements.source 1 + lattice 11 + model parameters 40 + three
+  // case 2 + time 4 + output 4 + elements.source 1 + lattice 11 + model parameters 41 + three
   // uniform forcing fields (kind, turning angle, east, north) 12.
   EXPECT_EQ(list.size(), 2u + 4u + 4u + 1u + 11u + kModelFieldCount + 12u);
   std::size_t model_keys = 0;
@@ -959,6 +962,7 @@ TEST(CaseConfig, EffectiveParametersListEveryKeyOnce) {
   EXPECT_EQ(map.at("model.equations"), "rigid");
   EXPECT_EQ(map.at("bond.normal"),
             contact::variant_name(contact::bond_normal_names(), defaults.bond.normal));
+  EXPECT_EQ(map.at("bond.couple"), "distributed");
   EXPECT_EQ(map.at("model.coriolis"), "true");
   EXPECT_EQ(map.at("output.file"), "minimal.h5");
   EXPECT_EQ(map.at("forcing.slope.kind"), "uniform");

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "contact/bond.hpp"
 #include "contact/collision.hpp"
@@ -46,20 +47,26 @@ TEST(BondStiffness, SeriesSpringsEq9And10) {
   EXPECT_DOUBLE_EQ(spec.thickness_m, 1.0);
 }
 
-// Two unit squares sharing the side x = 0.5; element 2 pulled apart by δ along +x.
+// Two squares of side a sharing the side x = a/2; element 2 displaced by d2 and turned by dtheta2.
 struct SquarePair {
-  Outline sq = {{-0.5, -0.5}, {0.5, -0.5}, {0.5, 0.5}, {-0.5, 0.5}};
+  double a = 1.0;
+  Outline sq;
   contact::BondSpec spec;
-  SquarePair() {
-    spec.width_m = 1.0;
+  explicit SquarePair(double side = 1.0,
+                      contact::BondCouple couple = contact::BondCouple::distributed)
+      : a(side) {
+    const double h = 0.5 * a;
+    sq = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+    spec.width_m = a;
     spec.k_normal_N_m2 = 3e6;
     spec.k_shear_N_m2 = 1e6;
     spec.thickness_m = 0.5;
+    spec.couple = couple;
   }
-  // element 1's side 1 runs (0.5,-0.5) -> (0.5,0.5); element 2's side 3 runs (0.5,0.5)->(0.5,-0.5)
+  // element 1's side 1 runs (a/2,-a/2) -> (a/2,a/2); element 2's side 3 runs back down it
   contact::BondResult eval(const Vec2& d2, double dtheta2, double durability) const {
     const Pose p1{};
-    const Pose p2{Vec2(1.0, 0.0) + d2, dtheta2};
+    const Pose p2{Vec2(a, 0.0) + d2, dtheta2};
     contact::BondGeometry g;
     g.a1 = place_point(sq[1], p1);
     g.b1 = place_point(sq[2], p1);
@@ -69,37 +76,77 @@ struct SquarePair {
     g.body2 = body_at(p2, 1.0, 1.0);
     return contact::bond_force(spec, g, durability);
   }
+  // Element 2 turned by φ about the bond midpoint (a/2, 0): its corners move by ∓(a/2) sin φ
+  // along the normal (and O(φ²) along the side).
+  contact::BondResult turn_about_midpoint(double phi) const {
+    const Vec2 mid(0.5 * a, 0.0);
+    const Vec2 c2 = mid + rotate(Vec2(0.5 * a, 0.0), phi);
+    return eval(c2 - Vec2(a, 0.0), phi, 1.0);
+  }
 };
 
 TEST(Bond, TensionAndShearMatchEq13And15And16) {
-  const SquarePair sp;
-  const double d = 1e-3;
-  const auto t = sp.eval({d, 0.0}, 0.0, 1.0);
-  // eq 13: F = k_n w δ on element 1 towards element 2; eq 15: σ_n = −F/(w h) (tensile negative).
-  EXPECT_NEAR(t.elastic.force1_N.x(), 3e6 * d, 1e-9);
-  EXPECT_NEAR(t.elastic.force1_N.y(), 0.0, 1e-9);
-  EXPECT_NEAR(t.sigma_n_Pa, -3e6 * d / 0.5, 1e-6);
-  EXPECT_NEAR(t.energy_J, 0.5 * 3e6 * d * d, 1e-12);
-  const auto s = sp.eval({0.0, d}, 0.0, 1.0);
-  EXPECT_NEAR(s.elastic.force1_N.y(), 1e6 * d, 1e-9);
-  EXPECT_NEAR(std::abs(s.sigma_s_Pa), 1e6 * d / 0.5, 1e-6);
-  EXPECT_NEAR(s.sigma_n_Pa, 0.0, 1e-9);
-  // eq 28: durability scales the stiffness.
-  const auto half = sp.eval({d, 0.0}, 0.0, 0.5);
-  EXPECT_NEAR(half.elastic.force1_N.x(), 0.5 * t.elastic.force1_N.x(), 1e-12);
+  for (const auto couple :
+       {contact::BondCouple::distributed, contact::BondCouple::corner_springs}) {
+    const SquarePair sp(1.0, couple);
+    const double d = 1e-3;
+    const auto t = sp.eval({d, 0.0}, 0.0, 1.0);
+    // eq 13: F = k_n w δ on element 1 towards element 2; eq 15: σ_n = −F/(w h) (tensile
+    // negative). A uniform Δ stores ½ k w δ² in either couple law.
+    EXPECT_NEAR(t.elastic.force1_N.x(), 3e6 * d, 1e-9);
+    EXPECT_NEAR(t.elastic.force1_N.y(), 0.0, 1e-9);
+    EXPECT_NEAR(t.sigma_n_Pa, -3e6 * d / 0.5, 1e-6);
+    EXPECT_NEAR(t.energy_J, 0.5 * 3e6 * d * d, 1e-12);
+    EXPECT_NEAR(t.normal_energy_J, 0.5 * 3e6 * d * d, 1e-12);
+    const auto s = sp.eval({0.0, d}, 0.0, 1.0);
+    EXPECT_NEAR(s.elastic.force1_N.y(), 1e6 * d, 1e-9);
+    EXPECT_NEAR(std::abs(s.sigma_s_Pa), 1e6 * d / 0.5, 1e-6);
+    EXPECT_NEAR(s.sigma_n_Pa, 0.0, 1e-9);
+    EXPECT_NEAR(s.normal_energy_J, 0.0, 1e-15);
+    // eq 28: durability scales the stiffness.
+    const auto half = sp.eval({d, 0.0}, 0.0, 0.5);
+    EXPECT_NEAR(half.elastic.force1_N.x(), 0.5 * t.elastic.force1_N.x(), 1e-12);
+  }
 }
 
 TEST(Bond, CounterRotationMakesACoupleWithoutNetForce) {
-  // Rotating element 2 about the bond midpoint (0.5, 0): corners move ±φ/2 along x.
+  // Turning element 2 about the bond midpoint (0.5, 0) moves its corners ∓φ/2 along x: δ_n,1 =
+  // −δ_n,2 = δ = φ/2, so the mean displacement (eq 11) is zero and only the couple acts.
   const SquarePair sp;
   const double phi = 1e-4;
-  const Vec2 mid(0.5, 0.0);
-  const Vec2 c2 = mid + rotate(Vec2(0.5, 0.0), phi);
-  const auto r = sp.eval(c2 - Vec2(1.0, 0.0), phi, 1.0);
-  // Corner springs stretched/compressed by ≈ ±φ/2: energy 2·½·(k_n w/2)(φ/2)², force ≈ 0.
-  EXPECT_NEAR(r.energy_J, 0.5 * 3e6 * 0.5 * 2.0 * (phi / 2) * (phi / 2), 1e-3 * r.energy_J);
+  const auto r = sp.turn_about_midpoint(phi);
+  // Distributed: (w k_n/6)(δ² − δ² + δ²) = 3e6 · (1e-4/2)² / 6.
+  EXPECT_NEAR(r.energy_J, 3e6 * (phi / 2) * (phi / 2) / 6.0, 1e-3 * r.energy_J);
   EXPECT_LT(r.elastic.force1_N.norm(), 1e-3 * 3e6 * phi);
   EXPECT_GT(std::abs(r.elastic.torque2_N_m), 0.0);
+  // Corner springs: 2 · ½ (k_n w/2) δ², three times as much.
+  const SquarePair cs(1.0, contact::BondCouple::corner_springs);
+  const auto c = cs.turn_about_midpoint(phi);
+  EXPECT_NEAR(c.energy_J, 2.0 * 0.5 * (3e6 * 0.5) * (phi / 2) * (phi / 2), 1e-3 * c.energy_J);
+}
+
+// DESIGN.md item 3: the rotational stiffness of a bond about its midpoint, by hand from the two
+// energies with corners at s = ±w/2 moving by s φ along the normal:
+//   distributed: W = ½ ∫ k_n (s φ)² ds over [−w/2, w/2] = ½ (k_n w³/12) φ²  → κ = k_n w³/12,
+//   corner springs: W = 2 · ½ (k_n w/2)(w φ/2)² = ½ (k_n w³/4) φ²            → κ = k_n w³/4.
+// With k_n = 3e6 N/m² and w = 2 m: κ = 2e6 and 6e6 N m/rad. Measured as the restoring torque on
+// element 2 about the midpoint per radian (the shear springs see O(φ²) only); φ = 1e-6 leaves
+// O(φ²) = 1e-12 of nonlinearity and ~1e-10 of rounding, so 1e-8 relative.
+TEST(Bond, CoupleStiffnessIsKW3Over12DistributedAndKW3Over4CornerSprings) {
+  const double phi = 1e-6;
+  const std::pair<contact::BondCouple, double> rows[] = {
+      {contact::BondCouple::distributed, 3e6 * 8.0 / 12.0},
+      {contact::BondCouple::corner_springs, 3e6 * 8.0 / 4.0},
+  };
+  for (const auto& [couple, kappa] : rows) {
+    const SquarePair sp(2.0, couple);
+    const auto r = sp.turn_about_midpoint(phi);
+    const Vec2 mid(1.0, 0.0);
+    const Vec2 c2 = mid + rotate(Vec2(1.0, 0.0), phi);
+    const double torque_mid = r.elastic.torque2_N_m + geom::cross(c2 - mid, r.elastic.force2_N);
+    EXPECT_NEAR(-torque_mid / phi, kappa, 1e-8 * kappa);
+    EXPECT_NEAR(r.energy_J / (0.5 * phi * phi), kappa, 1e-8 * kappa);
+  }
 }
 
 TEST(Failure, CriteriaAndRatesOfEq17To18And27) {
