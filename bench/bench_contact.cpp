@@ -34,8 +34,9 @@ contact::Body body(const Vec2& c) {
   return b;
 }
 
-// One bond: corner springs, stresses, energy, viscosity, and the failure check of eq 17-18/27.
-void BM_BondCornerSpringsAndFailure(benchmark::State& state) {
+// One bond (the default distributed couple): force, stresses, energy, viscosity, and the failure
+// check of eq 17-18/27.
+void BM_BondAndFailure(benchmark::State& state) {
   const double s = 1000.0;
   const double ap = s * std::sqrt(3.0) / 2.0;
   const Vec2 n(std::cos(qusi::geom::kPi / 6), std::sin(qusi::geom::kPi / 6));
@@ -53,7 +54,7 @@ void BM_BondCornerSpringsAndFailure(benchmark::State& state) {
     benchmark::DoNotOptimize(d);
   }
 }
-BENCHMARK(BM_BondCornerSpringsAndFailure);
+BENCHMARK(BM_BondAndFailure);
 
 // Two hexagons overlapping across a face with friction and damping on.
 void BM_CollisionHexagonHexagon(benchmark::State& state) {
