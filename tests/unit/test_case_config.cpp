@@ -643,6 +643,10 @@ TEST(CaseConfigErrors, BadNameListsAllowedNames) {
   EXPECT_HAS(m, "test.toml:10:");
   EXPECT_HAS(m, "\"joint-centred\" is not a valid name; did you mean \"joint-centric\"?");
   EXPECT_HAS(m, "allowed: one of joint-centric, element-centric");
+  m = parse_error(minimal_with("[bond]\ncouple = \"corner-spring\"\n"));
+  EXPECT_HAS(m, "[bond]: key 'couple'");
+  EXPECT_HAS(m, "did you mean \"corner-springs\"?");
+  EXPECT_HAS(m, "allowed: one of distributed, corner-springs");
   m = parse_error(minimal_with("[collision]\nfriction_cap = \"min-mass\"\n"));
   EXPECT_HAS(m, "one of effective-mass, eq21-min-mass");
   m = parse_error(minimal_with("[forcing.wind]\nkind = \"gridd\"\n"));
