@@ -55,6 +55,29 @@ enum class Retraction {
 Quat move_element(const Quat& p, const Vec3& omega_body_rad_s, double dt_s,
                   Retraction retraction) noexcept;
 
+/// Attitude and body angular velocity of one rigid body.
+struct RigidMotion {
+  Quat attitude;     ///< local -> global
+  Vec3 omega_rad_s;  ///< body frame
+};
+
+/// The exact torque-free motion over dt of a rigid body turning about a fixed point (the
+/// sphere's centre): J Ω̇ + Ω × JΩ = 0 with ṗ = ½ p ∘ Ω, J the inertia tensor in the body frame
+/// (kg m²), symmetric, positive definite and with the local z axis principal (J_xz = J_yz = 0).
+/// Moves p only through move_element (exponential retractions).
+///
+/// Axisymmetric J = diag(A, A, C): the body angular momentum L = JΩ precesses about z at
+/// ν = (A − C) Ω_z / A, Ω(t) = (Rz(−νt) (Ω_x, Ω_y), Ω_z), p(t) = p ∘ exp(t (Ω − ν ẑ)) ∘ exp(t ν ẑ):
+/// exact to rounding. General J (a polygon without a threefold symmetry axis): with the in-plane
+/// principal moments A ≥ B along unit axes u, v, the kinetic energy splits as
+/// T = (L_u² + L_v²)/(2A) + L_z²/(2C) + (1/B − 1/A) L_v²/2, a symmetric top plus a rotation about
+/// v at the constant rate (1/B − 1/A) L_v; both flows are exact, and Strang's composition
+/// (half v-rotation, top, half v-rotation) keeps |L| and the global L to rounding and the energy to
+/// O((dt (1 − B/A) Ω)²) without drift (McLachlan 1993, Reich 1994). The splitting error is of
+/// relative size (A − B)/A, which is ~ (floor size / R)² on a sphere.
+RigidMotion free_rigid_flow(const Quat& p, const Vec3& omega_body_rad_s, const Mat3& inertia_kg_m2,
+                            double dt_s) noexcept;
+
 /// Rotation matrix taking element-2-local components to element-1-local components
 /// (Sect. 4.3: "the rotation matrix R that translates e2's local frame to that of e1").
 inline Mat3 relative_rotation(const Quat& p1, const Quat& p2) noexcept {
