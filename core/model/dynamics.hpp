@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 namespace qusi::model {
@@ -65,6 +66,17 @@ class Dynamics {
   /// A description of what is wrong with y (a NaN, a quaternion that left the unit sphere),
   /// naming the element, or nothing when y is sound.
   virtual std::optional<std::string> state_fault(const Vector& y) const = 0;
+  /// Whether f holds the gyroscopic group, kGyroscopic = −J⁻¹(Ω × JΩ) (the rigid formulation).
+  /// A split stepper may then leave that group out of its kicks and move (q, Ω) of every body by
+  /// the exact torque-free flow instead (geom::free_rigid_flow). A model that does not say so
+  /// gets the explicit treatment, which is right for any f.
+  virtual bool gyroscopic() const { return false; }
+  /// J of free body k (0 ≤ k < layout().bodies) in its local frame (kg m²): the matrix of the
+  /// gyroscopic group, symmetric with local z principal. Asked only when gyroscopic() holds.
+  virtual Eigen::Matrix3d body_inertia(int k) const {
+    throw std::logic_error("Dynamics::body_inertia(" + std::to_string(k) +
+                           ") of a model without a gyroscopic group");
+  }
 };
 
 }  // namespace qusi::model

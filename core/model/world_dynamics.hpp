@@ -63,6 +63,10 @@ class WorldDynamics final : public Dynamics {
   void rhs(double t, const Vector& y, Vector& dydt, std::uint32_t groups = kAllGroups) override;
   StepReport after_step(double t, Vector& y, double dt, bool normalise_quaternions) override;
   std::optional<std::string> state_fault(const Vector& y) const override;
+  bool gyroscopic() const override { return world_.params().equations == Equations::rigid; }
+  Mat3 body_inertia(int k) const override {
+    return world_.body(world_.free_elements()[static_cast<std::size_t>(k)]).inertia;
+  }
 
   World& world() noexcept { return world_; }
   const World& world() const noexcept { return world_; }

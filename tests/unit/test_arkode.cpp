@@ -105,6 +105,12 @@ class Tops final : public model::Dynamics {
     return std::nullopt;
   }
 
+  // The tops are free rigid bodies with J = diag(I1, I1, I3): kGyroscopic is −Ω × JΩ.
+  bool gyroscopic() const override { return true; }
+  Eigen::Matrix3d body_inertia(int) const override {
+    return Vec3(p_.I1, p_.I1, p_.I3).asDiagonal();
+  }
+
   int calls = 0;
   int after_steps = 0;
   std::map<std::uint32_t, int> calls_by_groups;
