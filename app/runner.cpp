@@ -177,6 +177,9 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
   model::World world(cases::make_world_spec(config));
   std::unique_ptr<integrators::Stepper> stepper =
       integrators::make_stepper(config.time.integrator, config.time.integrator_options);
+  // The options in force, defaults filled in, are what /params records.
+  for (const auto& [key, value] : stepper->options())
+    config.time.integrator_options.emplace(key, value);
   RunSummary summary;
   summary.integrator = config.time.integrator;
   summary.dt_limit_s = stiffness_dt_limit(world);

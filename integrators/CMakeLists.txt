@@ -6,6 +6,6 @@ qusi_library(qusi_arkode
   DEPS qusi_core
   PRIVATE_DEPS SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunlinsolspgmr)
 qusi_library(qusi_integrators
-  SOURCES text_euler.cpp explicit.cpp odeint_steppers.cpp driver.cpp registry.cpp
+  SOURCES text_euler.cpp explicit.cpp drift.cpp odeint_steppers.cpp driver.cpp registry.cpp
   DEPS qusi_core
   PRIVATE_DEPS Boost::headers qusi_arkode)

@@ -7,6 +7,7 @@
 
 #include "core/geom/quaternion.hpp"
 #include "core/model/errors.hpp"
+#include "integrators/drift.hpp"
 
 namespace qusi::integrators {
 
@@ -53,14 +54,11 @@ const StepperTraits& SymplecticEuler::traits() const noexcept {
 
 StepResult SymplecticEuler::step(Dynamics& dynamics, Vector& y, double t, double dt) {
   const model::StateLayout l = dynamics.layout();
-  dynamics.rhs(t, y, f_, model::kAllGroups & ~model::kKinematics);
+  dynamics.rhs(t, y, f_,
+               kick_groups(dynamics, gyroscopic_, model::kAllGroups & ~model::kKinematics));
   y.segment(velocity_offset(l), velocity_size(l)) +=
       dt * f_.segment(velocity_offset(l), velocity_size(l));
-  for (int k = 0; k < l.bodies; ++k) {
-    const Vec3 w = y.segment<3>(l.omega_offset() + 3 * k);
-    y.segment<4>(4 * k) =
-        geom::move_element(quat_at(y, k), w, dt, geom::Retraction::exponential).coeffs();
-  }
+  drift(dynamics, gyroscopic_, y, dt, geom::Retraction::exponential);
   return {dt, 1};
 }
 
@@ -237,14 +235,11 @@ const StepperTraits& LieVerlet::traits() const noexcept {
 StepResult LieVerlet::step(Dynamics& dynamics, Vector& y, double t, double dt) {
   const model::StateLayout l = dynamics.layout();
   const Eigen::Index v0 = velocity_offset(l), nv = velocity_size(l);
-  const std::uint32_t forces = model::kAllGroups & ~model::kKinematics;
+  const std::uint32_t forces =
+      kick_groups(dynamics, gyroscopic_, model::kAllGroups & ~model::kKinematics);
   dynamics.rhs(t, y, f_, forces);
   y.segment(v0, nv) += 0.5 * dt * f_.segment(v0, nv);  // kick
-  for (int k = 0; k < l.bodies; ++k) {                 // drift
-    const Vec3 w = y.segment<3>(l.omega_offset() + 3 * k);
-    y.segment<4>(4 * k) =
-        geom::move_element(quat_at(y, k), w, dt, geom::Retraction::exponential).coeffs();
-  }
+  drift(dynamics, gyroscopic_, y, dt, geom::Retraction::exponential);
   dynamics.rhs(t + dt, y, f_, forces);
   y.segment(v0, nv) += 0.5 * dt * f_.segment(v0, nv);  // kick
   return {dt, 2};

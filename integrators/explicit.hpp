@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "integrators/drift.hpp"
 #include "integrators/stepper.hpp"
 
 namespace qusi::integrators {
@@ -29,15 +30,23 @@ class ForwardEuler final : public Stepper {
   Vector f_;
 };
 
-/// Ω (and the channels) first with the forces at (q_n, Ω_n), then q_{n+1} = q_n ∘ exp(h Ω_{n+1}).
+/// Ω (and the channels) first with the forces at (q_n, Ω_n), then q_{n+1} = q_n ∘ exp(h Ω_{n+1});
+/// with the exact gyroscopic step (drift.hpp) the kick leaves out −Ω × JΩ and the drift is the
+/// exact torque-free flow of (q, Ω).
 class SymplecticEuler final : public Stepper {
  public:
+  explicit SymplecticEuler(GyroscopicStep gyroscopic = GyroscopicStep::exact)
+      : gyroscopic_(gyroscopic) {}
   std::string_view name() const noexcept override { return "symplectic-euler"; }
   const StepperTraits& traits() const noexcept override;
   StepResult step(Dynamics& dynamics, Vector& y, double t, double dt) override;
+  StepperOptions options() const override {
+    return {{"gyroscopic", std::string(gyroscopic_step_name(gyroscopic_))}};
+  }
 
  private:
   Vector f_;
+  GyroscopicStep gyroscopic_;
 };
 
 /// Adams-Bashforth of order 2 or 3 on the whole state (q projected by after_step). Start-up and
@@ -95,18 +104,25 @@ class ExplicitRungeKutta final : public Stepper {
 
 /// Störmer-Verlet on the Lie group (kick-drift-kick): Ω_{n+½} = Ω_n + h/2 Ω̇(q_n, Ω_n),
 /// q_{n+1} = q_n ∘ exp(h Ω_{n+½}), Ω_{n+1} = Ω_{n+½} + h/2 Ω̇(q_{n+1}, Ω_{n+½}). Second order and
-/// symplectic for position-dependent forces; velocity-dependent terms (drag, damping, the
-/// gyroscopic term) enter explicitly at the half step, which keeps it explicit but makes those
-/// terms first order. Two evaluations per step: the last one is not reused as the next step's
-/// first, because after_step may change the right-hand side (damage) without a topology change.
+/// symplectic for position-dependent forces; velocity-dependent terms (drag, damping) enter
+/// explicitly at the half step, which keeps it explicit but makes those terms first order. The
+/// gyroscopic term is carried by the drift, the exact torque-free flow (drift.hpp, default), or
+/// with gyroscopic = "explicit" enters the kicks like drag (first order). Two evaluations per
+/// step: the last one is not reused as the next step's first, because after_step may change the
+/// right-hand side (damage) without a topology change.
 class LieVerlet final : public Stepper {
  public:
+  explicit LieVerlet(GyroscopicStep gyroscopic = GyroscopicStep::exact) : gyroscopic_(gyroscopic) {}
   std::string_view name() const noexcept override { return "lie-verlet"; }
   const StepperTraits& traits() const noexcept override;
   StepResult step(Dynamics& dynamics, Vector& y, double t, double dt) override;
+  StepperOptions options() const override {
+    return {{"gyroscopic", std::string(gyroscopic_step_name(gyroscopic_))}};
+  }
 
  private:
   Vector f_;
+  GyroscopicStep gyroscopic_;
 };
 
 }  // namespace qusi::integrators

@@ -26,6 +26,28 @@ std::unique_ptr<Stepper> make_simple(const StepperOptions& options) {
   return s;
 }
 
+// The split steppers' one option: gyroscopic = "exact" (default) or "explicit" (drift.hpp).
+template <class T>
+std::unique_ptr<Stepper> make_split(const StepperOptions& options) {
+  GyroscopicStep g = GyroscopicStep::exact;
+  const std::string_view name = T().name();
+  for (const auto& [key, value] : options) {
+    if (key != "gyroscopic") {
+      throw InputError("integrator " + std::string(name) + ": unknown option '" + key +
+                       "' (allowed: gyroscopic)");
+    }
+    if (value == "exact") {
+      g = GyroscopicStep::exact;
+    } else if (value == "explicit") {
+      g = GyroscopicStep::explicit_;
+    } else {
+      throw InputError("integrator " + std::string(name) + ": gyroscopic = '" + value +
+                       "' (allowed: exact, explicit)");
+    }
+  }
+  return std::make_unique<T>(g);
+}
+
 template <int Order>
 std::unique_ptr<Stepper> make_ab(const StepperOptions& options) {
   auto s = std::make_unique<AdamsBashforth>(Order);
@@ -49,10 +71,10 @@ std::vector<StepperInfo> build_table() {
   std::vector<StepperInfo> t = {
       {"text-euler",
        "the model text's scheme (eq 44-46): Ω by Euler with AB2 Coriolis, then q, renormalised",
-       &make_simple<TextEuler>},
+       &make_split<TextEuler>},
       {"forward-euler", "explicit Euler on (q, Ω), q projected", &make_simple<ForwardEuler>},
       {"symplectic-euler", "Ω first, then q by the exponential map with the new Ω",
-       &make_simple<SymplecticEuler>},
+       &make_split<SymplecticEuler>},
       {"ab2", "Adams-Bashforth 2 (Heun start-up), q projected", &make_ab<2>},
       {"ab3", "Adams-Bashforth 3 (Kutta-3 start-up), q projected", &make_ab<3>},
       {"rk4-project", "classical RK4 in R^4, q projected",
@@ -63,7 +85,7 @@ std::vector<StepperInfo> build_table() {
        &make_rk<ExplicitRungeKutta::Mode::lie, 3>},
       {"lie-rk4", "classical RK4 as RKMK on the unit quaternions",
        &make_rk<ExplicitRungeKutta::Mode::lie, 4>},
-      {"lie-verlet", "Stormer-Verlet on the Lie group (kick-drift-kick)", &make_simple<LieVerlet>},
+      {"lie-verlet", "Stormer-Verlet on the Lie group (kick-drift-kick)", &make_split<LieVerlet>},
       {"odeint-rk4", "Boost.Odeint runge_kutta4, q projected", &make_odeint_rk4},
       {"odeint-dopri5", "Boost.Odeint controlled Dormand-Prince 5(4), adaptive (rtol, atol)",
        &make_odeint_dopri5},

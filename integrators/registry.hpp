@@ -14,10 +14,6 @@
 
 namespace qusi::integrators {
 
-/// Free-form stepper options from a case file or the CLI (e.g. rtol, atol, table), as strings;
-/// each stepper parses the keys it knows and refuses any other.
-using StepperOptions = std::map<std::string, std::string>;
-
 struct StepperInfo {
   std::string_view name;
   std::string_view description;

@@ -4,7 +4,9 @@
 // Steppers declare their traits; tests and audits hold them to the claims (STYLE.md).
 #pragma once
 
+#include <map>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -14,6 +16,10 @@ namespace qusi::integrators {
 
 using model::Dynamics;
 using model::Vector;
+
+/// Free-form stepper options from a case file or the CLI (e.g. rtol, atol, table, gyroscopic), as
+/// strings; each stepper parses the keys it knows and refuses any other.
+using StepperOptions = std::map<std::string, std::string>;
 
 struct StepperTraits {
   int order = 1;                       ///< classical order of convergence (global error ~ dt^order)
@@ -49,6 +55,9 @@ class Stepper {
   virtual void restore_state(std::span<const double> /*state*/) {}
   /// Whether the restored state belongs to an ODE of this size (history vectors of that length).
   virtual bool restored_state_fits(Eigen::Index /*state_size*/) const { return true; }
+  /// Options in force whose defaults the run records in /params (time.integrator_options.KEY),
+  /// e.g. gyroscopic = exact; a stepper with nothing to record returns none.
+  virtual StepperOptions options() const { return {}; }
 };
 
 }  // namespace qusi::integrators

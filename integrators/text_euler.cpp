@@ -15,7 +15,9 @@ const StepperTraits& TextEuler::traits() const noexcept {
 
 StepResult TextEuler::step(Dynamics& dynamics, Vector& y, double t, double dt) {
   const model::StateLayout l = dynamics.layout();
-  dynamics.rhs(t, y, f_main_, model::kAllGroups & ~model::kCoriolis & ~model::kKinematics);
+  dynamics.rhs(t, y, f_main_,
+               kick_groups(dynamics, gyroscopic_,
+                           model::kAllGroups & ~model::kCoriolis & ~model::kKinematics));
   dynamics.rhs(t, y, f_coriolis_, model::kCoriolis);
   if (!has_history_) f_coriolis_prev_ = f_coriolis_;  // AB2 start-up: forward Euler
   // eq 44: Ω^{n} = Ω^{n-1} + Δt H, Coriolis by AB2 (3/2 now − 1/2 before); the energy channels
@@ -24,14 +26,9 @@ StepResult TextEuler::step(Dynamics& dynamics, Vector& y, double t, double dt) {
   const int nw = l.size() - w0;
   y.segment(w0, nw) += dt * (f_main_.segment(w0, nw) + 1.5 * f_coriolis_.segment(w0, nw) -
                              0.5 * f_coriolis_prev_.segment(w0, nw));
-  // eq 45-46 with the new Ω: q^{n+1} = normalise(q^n + Δt/2 q^n ∘ Ω^n).
-  for (int k = 0; k < l.bodies; ++k) {
-    geom::Quat q;
-    q.coeffs() = y.segment<4>(4 * k);
-    const geom::Vec3 w = y.segment<3>(w0 + 3 * k);
-    y.segment<4>(4 * k) =
-        geom::move_element(q, w, dt, geom::Retraction::euler_renormalise).coeffs();
-  }
+  // eq 45-46 with the new Ω: q^{n+1} = normalise(q^n + Δt/2 q^n ∘ Ω^n); or, carrying the
+  // gyroscopic term, the exact torque-free flow from (q^n, Ω^n).
+  drift(dynamics, gyroscopic_, y, dt, geom::Retraction::euler_renormalise);
   std::swap(f_coriolis_prev_, f_coriolis_);
   has_history_ = true;
   return {dt, 2};

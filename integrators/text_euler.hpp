@@ -2,14 +2,19 @@
 // Adams-Bashforth-2 Coriolis term, then q with the new Ω by an Euler step, then renormalise.
 // Updating Ω before q makes it a symplectic-Euler scheme; the Coriolis AB2 start-up is forward
 // Euler, and after a topology change the Coriolis history restarts the same way.
+// With the rigid formulation and gyroscopic = "exact" (default) the gyroscopic term leaves the
+// Euler forces and the q update becomes the exact torque-free flow of (q, Ω) (drift.hpp);
+// "explicit" is eq 44-46 literally, with −Ω × JΩ among the forward-Euler forces.
 #pragma once
 
+#include "integrators/drift.hpp"
 #include "integrators/stepper.hpp"
 
 namespace qusi::integrators {
 
 class TextEuler final : public Stepper {
  public:
+  explicit TextEuler(GyroscopicStep gyroscopic = GyroscopicStep::exact) : gyroscopic_(gyroscopic) {}
   std::string_view name() const noexcept override { return "text-euler"; }
   const StepperTraits& traits() const noexcept override;
   StepResult step(Dynamics& dynamics, Vector& y, double t, double dt) override;
@@ -17,10 +22,14 @@ class TextEuler final : public Stepper {
   std::vector<double> save_state() const override;
   void restore_state(std::span<const double> state) override;
   bool restored_state_fits(Eigen::Index state_size) const override;
+  StepperOptions options() const override {
+    return {{"gyroscopic", std::string(gyroscopic_step_name(gyroscopic_))}};
+  }
 
  private:
   Vector f_main_, f_coriolis_, f_coriolis_prev_;
   bool has_history_ = false;
+  GyroscopicStep gyroscopic_;
 };
 
 }  // namespace qusi::integrators
