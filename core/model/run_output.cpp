@@ -262,7 +262,7 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
   // Static element data.
   const int n = m.n;
   std::vector<std::int64_t> offset{0};
-  std::vector<double> verts, thickness, density, youngs, shear, mass, area, q0;
+  std::vector<double> verts, thickness, density, youngs, shear, mass, spin_inertia, area, q0;
   std::vector<std::uint8_t> kind, motion;
   std::vector<std::int64_t> group, free_index;
   for (int e = 0; e < n; ++e) {
@@ -281,6 +281,7 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
     youngs.push_back(el.material.youngs_modulus_Pa);
     shear.push_back(el.material.shear_modulus_Pa);
     mass.push_back(world.body(e).mass_kg);
+    spin_inertia.push_back(world.body(e).spin_inertia_kg_m2);
     area.push_back(world.body(e).area_m2);
     for (int c = 0; c < 4; ++c) q0.push_back(el.attitude0.coeffs()[c]);
   }
@@ -296,7 +297,16 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
   f.write_dataset("elements/density_kg_m3", std::span<const double>(density), {un});
   f.write_dataset("elements/youngs_modulus_Pa", std::span<const double>(youngs), {un});
   f.write_dataset("elements/shear_modulus_Pa", std::span<const double>(shear), {un});
-  f.write_dataset("elements/mass_kg", std::span<const double>(mass), {un});
+  // Mass and polar moment for analysis (issue 11): the values the dynamics uses, self-described.
+  h5::Dataset mass_ds = f.write_dataset("elements/mass_kg", std::span<const double>(mass), {un});
+  mass_ds.write_attribute("units", "kg");
+  mass_ds.write_attribute("long_name", "element mass rho h A");
+  h5::Dataset spin_ds =
+      f.write_dataset("elements/spin_inertia_kg_m2", std::span<const double>(spin_inertia), {un});
+  spin_ds.write_attribute("units", "kg m2");
+  spin_ds.write_attribute("long_name",
+                          "polar moment of inertia about the centroid and the radial axis, "
+                          "rho h (I_xx + I_yy)");
   f.write_dataset("elements/area_m2", std::span<const double>(area), {un});
   f.write_dataset("elements/attitude0_xyzw", std::span<const double>(q0), {un, 4});
   f.open_group("elements").write_attribute("kind_names", "0 ice, 1 coast, 2 control");

@@ -3,9 +3,11 @@
 // fault that stops the run with the last good frame saved.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "app/runner.hpp"
 #include "cases/case_config.hpp"
@@ -144,6 +146,56 @@ TEST_F(RunTest, ExistingOutputIsNeverOverwritten) {
   EXPECT_EQ(text, "precious");
   o.overwrite = true;
   EXPECT_NO_THROW(run_case(config(), o));
+}
+
+// /elements carries each element's mass and polar moment (the dynamics' spin_inertia), with units
+// and long names, and /params records the stepper's defaulted options. The square of side a =
+// 1 km, thickness h = 2 m and density ρ = 900 kg/m³ at (0°, 0°) is laid out as the inverse
+// gnomonic image of the square in the tangent plane, so its outline is that square again:
+// m = ρ h a², I = m a²/6.
+TEST_F(RunTest, ElementsHoldMassAndPolarMomentOfASquare) {
+  const double a = 1000.0, h = 2.0, rho = 900.0, radius = 6.371e6;
+  const double rad_to_deg = 180.0 / 3.14159265358979323846;
+  std::ostringstream vertices;
+  vertices.precision(17);
+  const double corners[4][2] = {{0.5, -0.5}, {0.5, 0.5}, {-0.5, 0.5}, {-0.5, -0.5}};
+  for (const auto& c : corners) {
+    // Inverse gnomonic projection at (0, 0): x = R tan λ, y = R tan φ / cos λ.
+    const double lon = std::atan(c[0] * a / radius);
+    const double lat = std::atan(c[1] * a * std::cos(lon) / radius);
+    vertices << (vertices.tellp() > 0 ? ", " : "") << "[" << lon * rad_to_deg << ", "
+             << lat * rad_to_deg << "]";
+  }
+  std::ofstream(dir_ / "square.toml")
+      << "format = \"qusi-elements\"\nversion = 1\n[[element]]\nkind = \"ice\"\nthickness_m = " << h
+      << "\ndensity_kg_m3 = " << rho << "\nvertices_lonlat_deg = [" << vertices.str() << "]\n";
+  const cases::CaseConfig c = cases::parse_case_file(
+      "[case]\nname = \"square\"\n[time]\ndt_s = 60.0\nt_end_s = 60.0\n[elements]\n"
+      "source = \"file\"\nfile = \"square.toml\"\n",
+      "square-case.toml", dir_);
+  RunOptions o;
+  o.output = dir_ / "square.h5";
+  run_case(c, o);
+  const auto f = model::h5::File::open_read_only(dir_ / "square.h5");
+  const double m = rho * h * a * a, inertia = m * a * a / 6.0;
+  // Rounding of lon/lat positions on the sphere: R ε / a ~ 1e-12 relative per coordinate.
+  const double tol = 1e-9;
+  const std::vector<double> mass = f.read<double>("elements/mass_kg").values;
+  const std::vector<double> spin = f.read<double>("elements/spin_inertia_kg_m2").values;
+  ASSERT_EQ(mass.size(), 1u);
+  ASSERT_EQ(spin.size(), 1u);
+  EXPECT_NEAR(mass[0] / m, 1.0, tol);
+  EXPECT_NEAR(spin[0] / inertia, 1.0, tol);
+  EXPECT_EQ(f.open_dataset("elements/mass_kg").read_attribute<std::string>("units"), "kg");
+  EXPECT_EQ(f.open_dataset("elements/spin_inertia_kg_m2").read_attribute<std::string>("units"),
+            "kg m2");
+  EXPECT_FALSE(f.open_dataset("elements/spin_inertia_kg_m2")
+                   .read_attribute<std::string>("long_name")
+                   .empty());
+  // The default text-euler records its gyroscopic treatment.
+  EXPECT_EQ(
+      f.open_group("params").read_attribute<std::string>("time.integrator_options.gyroscopic"),
+      "exact");
 }
 
 TEST_F(RunTest, TooLargeTimeStepIsRefusedWithTheEstimateAndNothingIsWritten) {
