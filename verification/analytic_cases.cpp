@@ -159,6 +159,30 @@ std::vector<Check> drift_checks(const cases::CaseConfig& c, const World& w, cons
                      "small-circle offset is I Ω_z / (m R v) rad over 400 m of track)")};
 }
 
+// A day of spinning drift with the text's scheme (issue 11): distance off the initial great circle
+// (m) and speed relative to the initial one, minus 1.
+std::vector<double> spin_day_probe(const World& w, double t, const Vector& y) {
+  const Vector y0 = w.initial_state();
+  const double v0 = velocity_en(w, 0, 0.0, y0).norm();
+  return {drift_probe(w, t, y)[0], velocity_en(w, 0, t, y).norm() / v0 - 1.0};
+}
+
+std::vector<Check> spin_day_checks(const cases::CaseConfig&, const World&, const Trace& tr) {
+  double off = 0.0, dv = 0.0;
+  for (const auto& v : tr.values) {
+    off = std::max(off, std::abs(v[0]));
+    dv = std::max(dv, std::abs(v[1]));
+  }
+  return {make_check("off great circle (m)", off, 1.0,
+                     "the torque-free top walks a small circle (I Ω_z / (m v) = 208 m from the "
+                     "great circle's plane): 7.7e-4 m off after the day's 17 km; the explicit "
+                     "gyroscopic Euler kick leaves it by ~50 m"),
+          make_check("max |speed / speed0 - 1|", dv, 1e-12,
+                     "|L| is kept to rounding by the exact drift (measured 8e-15 in 1440 steps); "
+                     "the explicit kick grows the speed by (1 + (Ω_z dt)²)^½ per step, 2.6 % a "
+                     "day")};
+}
+
 // ---- point-mass references (inertial oscillation, drag) ----------------------------------------
 
 PointMassForcing point_mass_forcing(const cases::CaseConfig& c, const World& w) {
@@ -555,6 +579,10 @@ constexpr std::array kCases = {
     AnalyticCase{"verify-drift-spin-paper", "spinning free drift, eq 37 (constant body rates)",
                  true, false, true, true, "m", 1e-8, 1.5e-10, 1e-12, &no_period, &drift_measure,
                  &drift_reference, &drift_probe, &drift_checks},
+    AnalyticCase{"verify-drift-spin-day",
+                 "a day of spinning free drift at 70 N, text-euler (exact gyroscopic drift)", true,
+                 false, true, true, "m", 1e-8, 1.5e-10, 1e-12, &no_period, &drift_measure,
+                 &drift_reference, &spin_day_probe, &spin_day_checks},
     AnalyticCase{"verify-inertial-75n", "inertial oscillation at 75 N", true, false, true, false,
                  "m", 1e-8, 2e-10, 1e-12, &inertial_period, &centroid_measure,
                  &point_mass_reference, &velocity_probe, &inertial_checks},

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string_view>
 #include <utility>
 
 #include "verification/analytic_cases.hpp"
@@ -42,6 +44,45 @@ INSTANTIATE_TEST_SUITE_P(Cases, AnalyticCaseTest, ::testing::ValuesIn(all_cases(
                            }
                            return n;
                          });
+
+// Issue 11, a day of spinning free drift at 70 N (verify-drift-spin-day): with the exact
+// torque-free drift every split stepper keeps the floe on its great circle and its speed; with
+// the gyroscopic term among the kicks (gyroscopic = "explicit", the text's literal eq 44-46) its
+// checks fail: the bug this case catches. lie-rk4 is printed for comparison.
+TEST(SpinningDriftDay, ExactDriftKeepsTheGreatCircleAndTheExplicitKickDoesNot) {
+  const AnalyticCase* c = find_analytic_case("verify-drift-spin-day");
+  ASSERT_NE(c, nullptr);
+  const auto run = [&](const char* integrator, const integrators::StepperOptions& options) {
+    RunSettings s;
+    s.integrator = integrator;
+    s.options = options;
+    const CaseRun r = run_analytic(*c, s);
+    EXPECT_FALSE(r.failed) << r.failure;
+    EXPECT_EQ(r.checks.size(), 2u);
+    std::printf("%-17s %-9s off great circle %.3e m, max |v/v0 - 1| %.3e, error %.3e m\n",
+                integrator, options.empty() ? "" : options.begin()->second.c_str(),
+                r.checks.at(0).value, r.checks.at(1).value, r.error);
+    return r;
+  };
+  for (const char* name : {"text-euler", "symplectic-euler", "lie-verlet"}) {
+    const CaseRun exact = run(name, {{"gyroscopic", "exact"}});
+    for (const Check& k : exact.checks) {
+      EXPECT_TRUE(k.pass) << name << ": " << k.name << " = " << k.value << " (limit " << k.limit
+                          << "; " << k.reason << ")";
+    }
+    // Every explicit variant gains speed (2.6 % a day, lie-verlet's half kicks 1.3 %); the
+    // one-sided Euler kicks also leave the great circle by ~52 m, lie-verlet's symmetric kicks by
+    // only ~0.2 m.
+    const CaseRun expl = run(name, {{"gyroscopic", "explicit"}});
+    EXPECT_FALSE(expl.checks.at(1).pass)
+        << name << " explicit: speed change " << expl.checks.at(1).value;
+    if (std::string_view(name) != "lie-verlet") {
+      EXPECT_FALSE(expl.checks.at(0).pass)
+          << name << " explicit: off great circle " << expl.checks.at(0).value << " m";
+    }
+  }
+  run("lie-rk4", {});
+}
 
 // Declared order on a position-only oscillator (the bond) and on a velocity-dependent one
 // (Coriolis), for every fixed-step stepper family.
