@@ -20,7 +20,11 @@ namespace {
 constexpr const char* kFormat = "qusi-run";
 // 1: the first layout. 2: SWMR-written (HDF5 1.10 format) with frames/complete, the commit
 // record of each frame, and fixed-length string attributes.
-constexpr std::int64_t kFormatVersion = 2;
+// 3: a ninth energy channel, control_damping_loss, and control_work renamed
+// control_traction_work (it now holds the traction's work; before, the damping's).
+constexpr std::int64_t kFormatVersion = 3;
+// Energy channels of formats 1 and 2.
+constexpr int kChannelCountV2 = 8;
 
 const char* equations_name(Equations e) {
   return e == Equations::paper ? "paper" : "rigid";
@@ -255,7 +259,8 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
   f.write_attribute("integrator", meta.integrator);
   f.write_attribute("equations", equations_name(world.params().equations));
   f.write_attribute("radius_m", world.params().planet.radius_m);
-  f.write_attribute("state_layout", "q[4 n_free] omega[3 n_free] channels[8]");
+  f.write_attribute("state_layout",
+                    "q[4 n_free] omega[3 n_free] channels[" + std::to_string(kChannelCount) + "]");
   h5::Group params = f.create_group("params");
   for (const auto& [key, value] : meta.parameters) params.write_attribute(key, value);
 
@@ -384,10 +389,11 @@ RunWriter::RunWriter(const std::filesystem::path& path, const RestartPoint& r)
   }
   try {
     h5::File f = h5::File::open_read_write(tmp, true);
-    if (format_version_of(f) < 2) {
-      throw InputError(path.string() +
-                       ": written in format_version 1, which cannot be appended to safely; "
-                       "run the case again to restart from it");
+    const std::int64_t version = format_version_of(f);
+    if (version < 3) {
+      // Format 1 has no commit record to cut back to; format 2 has one energy channel less.
+      throw InputError(path.string() + ": written in format_version " + std::to_string(version) +
+                       ", which cannot be appended to; run the case again to restart from it");
     }
     // A stop frame is replaced by the run that continues from it; a scheduled one is kept.
     const bool replace = r.kind == FrameKind::stop;
@@ -617,6 +623,13 @@ RestartPoint read_restart(const std::filesystem::path& path, std::int64_t frame)
   h5::pad_truncated_file(path);
   const h5::File f = h5::File::open_read_only(path);
   const std::int64_t version = format_version_of(f);
+  if (version < 3) {
+    throw InputError(path.string() + ": written in format_version " + std::to_string(version) +
+                     ", whose state holds " + std::to_string(kChannelCountV2) +
+                     " energy channels (this program's holds " + std::to_string(kChannelCount) +
+                     ": control_damping_loss is new in format 3); run the case again to restart "
+                     "from it");
+  }
   const std::size_t frames = complete_frames(f, version);
   if (frames == 0) {
     throw InputError(path.string() + ": the output holds no complete frame to restart from");
@@ -755,13 +768,14 @@ RestartPoint read_restart(const std::filesystem::path& path, std::int64_t frame)
 
 EnergySeries read_energy(const std::filesystem::path& path) {
   const h5::File f = h5::File::open_read_only(path);
-  format_version_of(f);
+  const std::int64_t version = format_version_of(f);
   EnergySeries s;
   const char* names[] = {"t_s",      "kinetic_J", "bond_J",        "collision_J", "total_J",
                          "inputs_J", "losses_J",  "damage_loss_J", "residual_J"};
   // Rows are appended column by column, so a run that was killed may hold one row more in some
   // columns than in others: the table has the rows every column holds.
-  require_inner_shape(f, "energy/channels_J", {static_cast<std::size_t>(kChannelCount)});
+  const int stored = version >= 3 ? kChannelCount : kChannelCountV2;
+  require_inner_shape(f, "energy/channels_J", {static_cast<std::size_t>(stored)});
   std::size_t rows = f.open_dataset("energy/channels_J").rows();
   for (const char* n : names) {
     rows = std::min(rows, f.open_dataset(std::string("energy/") + n).rows());
@@ -776,7 +790,16 @@ EnergySeries read_energy(const std::filesystem::path& path) {
   for (std::size_t r = 0; r < rows; ++r) {
     std::vector<double> row;
     for (const auto& c : cols) row.push_back(c[r]);
-    for (int c = 0; c < kChannelCount; ++c) row.push_back(ch[r * kChannelCount + c]);
+    const std::size_t base = row.size();
+    for (int c = 0; c < stored; ++c) row.push_back(ch[r * stored + c]);
+    if (stored < kChannelCount) {
+      // Formats 1-2: their control_work column held the damping's (negative) work and the
+      // traction's work was not booked; read it as a damping loss and no traction work, which
+      // keeps the file's inputs − losses.
+      const std::size_t control = base + static_cast<std::size_t>(Channel::control_traction_work);
+      row.push_back(-row[control]);
+      row[control] = 0.0;
+    }
     s.rows.push_back(std::move(row));
   }
   return s;

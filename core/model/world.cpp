@@ -41,8 +41,8 @@ const char* to_string(Channel c) noexcept {
       return "ocean_work";
     case Channel::slope_work:
       return "slope_work";
-    case Channel::control_work:
-      return "control_work";
+    case Channel::control_traction_work:
+      return "control_traction_work";
     case Channel::prescribed_work:
       return "prescribed_work";
     case Channel::bond_viscous_loss:
@@ -51,6 +51,8 @@ const char* to_string(Channel c) noexcept {
       return "friction_loss";
     case Channel::collision_viscous_loss:
       return "collision_viscous_loss";
+    case Channel::control_damping_loss:
+      return "control_damping_loss";
     case Channel::count:
       break;
   }

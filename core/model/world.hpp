@@ -28,21 +28,37 @@ enum class Motion : std::uint8_t {
 
 /// Energy channels integrated as auxiliary ODE components (J). Inputs are work done on the
 /// system (signed); losses are energy removed (≥ 0). DESIGN.md "Energy bookkeeping".
+/// New channels go at the end, so that the columns of older outputs keep their index.
 enum class Channel : int {
   wind_work,
   ocean_work,
   slope_work,
-  control_work,
-  prescribed_work,  ///< work done by prescribed-motion elements on the rest
+  control_traction_work,  ///< work of the control traction on the control elements (Sect. 2.5)
+  prescribed_work,        ///< work done by prescribed-motion elements on the rest
   bond_viscous_loss,
   friction_loss,
   collision_viscous_loss,
+  control_damping_loss,  ///< energy removed by the control elements' damping −c m V, −c I ω_z
   count,
 };
 inline constexpr int kChannelCount = static_cast<int>(Channel::count);
 const char* to_string(Channel c) noexcept;
-inline bool is_loss(Channel c) noexcept {
-  return static_cast<int>(c) >= 5;
+inline constexpr bool is_loss(Channel c) noexcept {
+  switch (c) {
+    case Channel::bond_viscous_loss:
+    case Channel::friction_loss:
+    case Channel::collision_viscous_loss:
+    case Channel::control_damping_loss:
+      return true;
+    case Channel::wind_work:
+    case Channel::ocean_work:
+    case Channel::slope_work:
+    case Channel::control_traction_work:
+    case Channel::prescribed_work:
+    case Channel::count:
+      return false;
+  }
+  return false;
 }
 
 /// Body properties derived once from an element (never stored in the element itself).

@@ -149,6 +149,11 @@ void WorldDynamics::rhs(double t, const Vector& y, Vector& dydt, std::uint32_t g
   const bool elastic = groups & kElastic;
   const bool dissipation = groups & kContactDissipation;
   const bool control = groups & kControl;
+  // An element's centroid velocity in its own plane, V = R (Ω_y, −Ω_x) (DESIGN.md conventions).
+  const auto centroid_velocity = [&](int e) {
+    const Vec3& w = frames_[e].omega;
+    return Vec2(radius * w.y(), -radius * w.x());
+  };
 
   if (elastic || dissipation || control) {
     for (const BondContact& b : world_.bonds()) {
@@ -162,13 +167,25 @@ void WorldDynamics::rhs(double t, const Vector& y, Vector& dydt, std::uint32_t g
       if (control) {
         // Sect. 2.5: the control element is pushed towards its neighbour with the traction
         // σ_target + κ (σ_target − σ_n) over the bonded face; σ_n = σ_target is the equilibrium.
+        // The traction is external: it acts on the control element alone (its reaction is on
+        // whatever holds the boundary stress, outside the system), so its power F·V + N ω_z
+        // at the control element is work put into the system. Only a free control element
+        // is pushed: a fixed or prescribed one does not respond to forces.
         const ControlParams& cp = p.control;
         const double traction =
             cp.target_stress_Pa + cp.gain * (cp.target_stress_Pa - r.sigma_n_Pa);
         const Vec2 f = traction * b.spec.width_m * b.spec.thickness_m * r.normal;
-        if (world_.element(b.i).kind == ElementKind::control) force_[b.i] += f;
-        if (world_.element(b.j).kind == ElementKind::control) {
-          force_[b.j] += geom::xi_normalised(pf.r.transpose() * Vec3(-f.x(), -f.y(), 0.0));
+        const auto pushed = [&](int e) {
+          return world_.element(e).kind == ElementKind::control && world_.motion(e) == Motion::free;
+        };
+        if (pushed(b.i)) {
+          force_[b.i] += f;
+          power[ch(Channel::control_traction_work)] += f.dot(centroid_velocity(b.i));
+        }
+        if (pushed(b.j)) {
+          const Vec2 fj = geom::xi_normalised(pf.r.transpose() * Vec3(-f.x(), -f.y(), 0.0));
+          force_[b.j] += fj;
+          power[ch(Channel::control_traction_work)] += fj.dot(centroid_velocity(b.j));
         }
       }
     }
@@ -244,7 +261,7 @@ void WorldDynamics::rhs(double t, const Vector& y, Vector& dydt, std::uint32_t g
       const double nd = -c * body.spin_inertia_kg_m2 * w.z();
       force += fd;
       torque += nd;
-      power[ch(Channel::control_work)] += fd.dot(v) + nd * w.z();
+      power[ch(Channel::control_damping_loss)] -= fd.dot(v) + nd * w.z();  // ≥ 0
     }
     Vec3 tau(-radius * force.y(), radius * force.x(), torque);
     if ((groups & kGyroscopic) && p.equations == Equations::rigid) {

@@ -167,7 +167,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (in.ConsumeIntegralInRange<int>(0, 19) != 0) {
       f.write_attribute("format", in.PickValueInArray(kFormats));
     }
-    f.write_attribute("format_version", std::int64_t{in.ConsumeIntegralInRange<int>(0, 2)});
+    f.write_attribute("format_version", std::int64_t{in.ConsumeIntegralInRange<int>(0, 3)});
     for (const Entry& e : kLayout) write_entry(f, in, e, c);
     f.close();
   });

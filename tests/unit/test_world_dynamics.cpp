@@ -11,6 +11,7 @@
 #include "core/model/world.hpp"
 #include "core/model/world_dynamics.hpp"
 #include "integrators/driver.hpp"
+#include "integrators/registry.hpp"
 #include "integrators/text_euler.hpp"
 
 namespace qusi::model {
@@ -167,6 +168,102 @@ TEST(WorldDynamics, ControlElementStressConvergesToTarget) {
   ASSERT_EQ(rows.size(), 1u);
   // Converged to 0.1 % (the damped approach has time constant ~1/c = 0.5 s; 60 s is 120 of them).
   EXPECT_NEAR(rows[0].sigma_n_Pa, 5e4, 50.0);
+}
+
+// Unit vector in east/north at element `from`'s centroid pointing towards element `to`.
+Vec2 towards_en(const WorldSpec& ws, int from, int to) {
+  const Vec3 c0 = geom::centroid_unit(ws.elements[from].attitude0);
+  const Vec3 c1 = geom::centroid_unit(ws.elements[to].attitude0);
+  const Mat3 enu = geom::east_north_up(c0);
+  const Vec3 d = (c1 - c0).normalized();
+  return Vec2(d.dot(enu.col(0)), d.dot(enu.col(1))).normalized();
+}
+
+// The control channels' power (Sect. 2.5, issue 11) against the control forces by hand, with the
+// control element in either place of its bond (e_i: force in its own plane; e_j: mapped by Rᵀ
+// and ξ). The bond starts unstretched (σ_n = 0), so the traction is σ_target (1 + κ) over
+// w_b h = 1000 m × 1 m, along the bond normal, towards the neighbour. Control element velocity:
+// u = 0.3 m/s towards the neighbour plus 0.2 m/s across, spin 2e-4 rad/s. Hand values:
+//   traction power  P_t = σ_target (1 + κ) w_b h u
+//   damping loss    P_d = c (m |V|² + I ω_z²), m = ρ h (3√3/2) s², I = ρ h (5√3/8) s⁴.
+TEST(WorldDynamics, ControlChannelsBookTractionWorkAndDampingLoss) {
+  const double sigma = 2e4, kappa = 0.5, c = 3.0, u = 0.3, across = 0.2, spin = 2e-4;
+  const double s = 1000.0, rho_h = 900.0;
+  const double traction_power = sigma * (1.0 + kappa) * s * 1.0 * u;
+  const double mass = rho_h * 1.5 * std::sqrt(3.0) * s * s;
+  const double inertia = rho_h * 0.625 * std::sqrt(3.0) * s * s * s * s;
+  const double damping_power = c * (mass * (u * u + across * across) + inertia * spin * spin);
+  for (const int control : {0, 1}) {
+    WorldSpec ws = hexagon_row(2, 0.0);
+    const int other = 1 - control;
+    ws.elements[other].kind = ElementKind::coast;
+    ws.elements[control].kind = ElementKind::control;
+    ws.params.control = {sigma, kappa, c};
+    const Vec2 t = towards_en(ws, control, other);
+    const Vec2 v = u * t + across * Vec2(-t.y(), t.x());
+    ws.elements[control].omega0_rad_s =
+        omega_from_velocity(ws.elements[control].attitude0, v, spin, ws.params.planet.radius_m);
+    World world(std::move(ws));
+    ASSERT_EQ(world.bonds().size(), 1u);
+    WorldDynamics dyn(world);
+    const Vector y = world.initial_state();
+    Vector f;
+    dyn.rhs(0.0, y, f, kControl);
+    const int aux = world.layout().aux_offset();
+    // Sphere: the bond normal and the centroid line differ by O(L/R) ~ 1.6e-4 rad, a relative
+    // O(1e-8) in the cosine, and the element's mass and inertia (from its outline on the sphere)
+    // differ from the flat hexagon's by O((L/R)²) ~ 3e-8 relative; 1e-7 leaves room for both.
+    EXPECT_NEAR(f[aux + static_cast<int>(Channel::control_traction_work)], traction_power,
+                1e-7 * traction_power)
+        << "control element " << control;
+    EXPECT_NEAR(f[aux + static_cast<int>(Channel::control_damping_loss)], damping_power,
+                1e-7 * damping_power)
+        << "control element " << control;
+    EXPECT_TRUE(is_loss(Channel::control_damping_loss));
+    EXPECT_FALSE(is_loss(Channel::control_traction_work));
+    // The kControl group moves nothing else: every other channel is zero.
+    for (int ch = 0; ch < kChannelCount; ++ch) {
+      const auto cc = static_cast<Channel>(ch);
+      if (cc == Channel::control_traction_work || cc == Channel::control_damping_loss) continue;
+      EXPECT_EQ(f[aux + ch], 0.0) << to_string(cc);
+    }
+  }
+}
+
+// Control element, free ice element, coast element in a row (Sect. 2.5): the control element
+// drives the pair of bonds to σ_target. Closed form at rest: each bond is compressed uniformly
+// to σ_n = k* δ/h = σ_target, so it stores W = ½ k* w δ² = w σ² h d/E (k* = E h/(2d), d = 500√3 m
+// the apothem), and the net control work (traction work − damping loss) is 2W. The budget
+// closes with the high-order adaptive integrator to its tolerance.
+TEST(WorldDynamics, ControlDrivenRowBudgetClosesAndNetWorkIsStoredBondEnergy) {
+  const double sigma = 2e4;
+  WorldSpec ws = hexagon_row(3, 0.0);
+  ws.elements[0].kind = ElementKind::control;
+  ws.elements[2].kind = ElementKind::coast;
+  ws.params.control = {sigma, 1.0, 2.0};
+  World world(std::move(ws));
+  ASSERT_EQ(world.bonds().size(), 2u);
+  WorldDynamics dyn(world);
+  Vector y = world.initial_state();
+  const EnergySnapshot e0 = dyn.energies(0.0, y);
+  const auto st = integrators::make_stepper("arkode-erk-adaptive");
+  const double t_end = 200.0;
+  integrators::integrate(*st, dyn, y, 0.0, t_end, 0.05);
+  const EnergySnapshot e = dyn.energies(t_end, y);
+  const double traction = e.channels_J[static_cast<int>(Channel::control_traction_work)];
+  const double damping = e.channels_J[static_cast<int>(Channel::control_damping_loss)];
+  const double residual = (e.total_J() - e0.total_J()) - e.inputs_J() + e.losses_J();
+  const double scale = std::max({traction, damping, e.total_J()});
+  // rtol 1e-8 per step over ~4000 steps of a smooth, damped motion: 1e-6 of the largest term
+  // is a hundredfold above the accumulated error and far below the ~1e0 of the unbooked traction.
+  EXPECT_LT(std::abs(residual), 1e-6 * scale) << "residual " << residual << " J";
+  EXPECT_GT(damping, 0.0);
+  const double d = 500.0 * std::sqrt(3.0);
+  const double w_bond = 1000.0 * sigma * sigma * 1.0 * d / 1e9;
+  // 200 s is 400 damping times: the rest state is reached to far below 1e-4.
+  EXPECT_NEAR(e.bond_J, 2.0 * w_bond, 1e-4 * w_bond);
+  EXPECT_NEAR(traction - damping, 2.0 * w_bond, 1e-4 * w_bond);
+  EXPECT_LT(e.kinetic_J, 1e-6 * w_bond);
 }
 
 // The paper's eq 37 drops the gyroscopic term: a spinning free floe leaves its great circle;
