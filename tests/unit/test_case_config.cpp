@@ -836,6 +836,34 @@ TEST(CaseExamples, SheetWind) {
   }
 }
 
+// The control-driven sheet (issue 11): the first element of each row is a control element, the
+// last a coast element; wind and ocean drag off.
+TEST(CaseExamples, SheetControl) {
+  const CaseConfig c = read_case_file(kSourceDir / "cases/sheet-control.toml");
+  EXPECT_EQ(c.name, "sheet-control");
+  const model::World w(make_world_spec(c));
+  ASSERT_EQ(w.size(), 20 * 21);
+  int control = 0, coast = 0;
+  for (int e = 0; e < w.size(); ++e) {
+    const int col = e % 21;
+    const model::ElementKind want = col == 0    ? model::ElementKind::control
+                                    : col == 20 ? model::ElementKind::coast
+                                                : model::ElementKind::ice;
+    ASSERT_EQ(w.element(e).kind, want) << e;
+    control += want == model::ElementKind::control;
+    coast += want == model::ElementKind::coast;
+    ASSERT_EQ(w.motion(e),
+              want == model::ElementKind::coast ? model::Motion::fixed : model::Motion::free);
+  }
+  EXPECT_EQ(control, 20);
+  EXPECT_EQ(coast, 20);
+  EXPECT_EQ(c.params.control.target_stress_Pa, 2e4);
+  EXPECT_EQ(c.params.drag.air_drag_coefficient, 0.0);
+  EXPECT_EQ(c.params.drag.water_drag_coefficient, 0.0);
+  const double omega = std::sqrt(w.max_stiffness_rate2());
+  EXPECT_LE(c.time.dt_s, 0.5 / omega);
+}
+
 TEST(CaseExamples, TwoHexagonsOscillation) {
   const CaseConfig c = read_case_file(kSourceDir / "cases/two-hexagons-oscillation.toml");
   EXPECT_FALSE(c.params.coriolis);
