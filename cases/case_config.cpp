@@ -468,6 +468,9 @@ std::vector<KeyDef> make_defs() {
   d.variant<contact::TransitionRule>(
       "transition", contact::transition_rule_names(),
       [](C& c) -> contact::TransitionRule& { return c.params.bond.transition.rule; });
+  d.variant<contact::TransitionDurability>(
+      "transition_durability", contact::transition_durability_names(),
+      [](C& c) -> contact::TransitionDurability& { return c.params.bond.transition.durability; });
   d.number("detection_rel_tol", Range{0.0, 1.0, true, true},
            [](C& c) -> double& { return c.params.bond.detection_rel_tol; });
 

@@ -49,6 +49,14 @@ constexpr std::array kTransitionRules = {
                                 "eq 34-35 as printed: energy β W⊥_b / 2"},
 };
 
+constexpr std::array kTransitionDurabilities = {
+    VariantName<TransitionDurability>{TransitionDurability::capped, "capped",
+                                      "D_c <= 1: energy <= beta W, force as close to alpha F as "
+                                      "that allows"},
+    VariantName<TransitionDurability>{TransitionDurability::uncapped, "uncapped",
+                                      "D_c as eq 35 gives it, possibly > 1"},
+};
+
 constexpr std::array kFrictionCaps = {
     VariantName<FrictionCap>{FrictionCap::effective_mass, "effective-mass",
                              "pair effective mass at the contact point"},
@@ -69,6 +77,9 @@ std::span<const VariantName<DurabilityMode>> durability_mode_names() noexcept {
 }
 std::span<const VariantName<TransitionRule>> transition_rule_names() noexcept {
   return kTransitionRules;
+}
+std::span<const VariantName<TransitionDurability>> transition_durability_names() noexcept {
+  return kTransitionDurabilities;
 }
 std::span<const VariantName<FrictionCap>> friction_cap_names() noexcept {
   return kFrictionCaps;

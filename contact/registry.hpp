@@ -35,6 +35,7 @@ struct VariantName {
 std::span<const VariantName<BondNormal>> bond_normal_names() noexcept;
 std::span<const VariantName<DurabilityMode>> durability_mode_names() noexcept;
 std::span<const VariantName<TransitionRule>> transition_rule_names() noexcept;
+std::span<const VariantName<TransitionDurability>> transition_durability_names() noexcept;
 std::span<const VariantName<FrictionCap>> friction_cap_names() noexcept;
 
 /// Look a variant up by name; nullopt if unknown (the caller lists the allowed names).

@@ -17,7 +17,9 @@ TransitionResult bond_to_collision(const TransitionInput& in, const TransitionPa
   }
   r.matched = true;
   const double factor = p.rule == TransitionRule::solve_32_33 ? 2.0 : 1.0;
-  double excess = factor * g * p.beta * in.bond_normal_energy_J / (p.alpha * f);  // A_i − A_o
+  const double e_s = factor * g * p.beta * in.bond_normal_energy_J / (p.alpha * f);  // eq 34
+  const double e_f = p.alpha * f * in.mean_side_m / (in.k_N_m2 * g);  // force α F⊥_b at D_c = 1
+  double excess = e_s;                                                // A_i − A_o
   if (excess > a) {
     excess = a;  // A_o ≥ 0 (Sect. 3.3)
     r.clamped = true;
@@ -29,8 +31,16 @@ TransitionResult bond_to_collision(const TransitionInput& in, const TransitionPa
     r.state.overlap_offset_m2 = a;
     return r;
   }
+  r.state.durability = p.alpha * f * in.mean_side_m / (in.k_N_m2 * g * excess);  // eq 35
+  if (p.durability == TransitionDurability::capped && r.state.durability > 1.0) {
+    // D_c ≤ 1: keep the energy bound, give up force (transition.hpp).
+    r.capped = true;
+    r.state.durability = 1.0;
+    excess = std::sqrt(e_f * e_s);
+    r.clamped = excess > a;
+    if (r.clamped) excess = a;
+  }
   r.state.overlap_offset_m2 = r.clamped ? 0.0 : a - excess;                         // eq 34
-  r.state.durability = p.alpha * f * in.mean_side_m / (in.k_N_m2 * g * excess);     // eq 35
   r.normal_force_N = r.state.durability * in.k_N_m2 * excess * g / in.mean_side_m;  // eq 30 · n_n
   r.energy_J = r.state.durability * in.k_N_m2 * excess * excess / (2.0 * in.mean_side_m);  // eq 31
   return r;

@@ -801,26 +801,41 @@ void evaluate_compression(const IdealisedRecord& rec, std::vector<Check>& checks
     const double w_bond = 0.5 * d_prev * p.kn() * p.w() * delta * delta;
     const double a_i = p.overlap_m2(delta), g = p.chord_m(delta);
     const double factor = tp.rule == contact::TransitionRule::solve_32_33 ? 2.0 : 1.0;
-    const double excess = factor * g * tp.beta * w_bond / (tp.alpha * f_bond);
-    const bool clamped = excess > a_i;
-    const double w_expect = tp.alpha * f_bond * std::min(excess, a_i) / (2.0 * g);
+    // Collision k*_e = the bond's k* and s̄ = s for regular hexagons (Sect. 3.1). In terms of the
+    // excess e = A_i − A_o: e_s from eq 33 (or eq 34 as printed), e_f the excess that gives
+    // α F⊥_b at D_c = 1; eq 35 gives D_c = e_f / min(e_s, A_i). With the default D_c ≤ 1 cap and
+    // that D_c > 1: D_c = 1, e = min(√(e_f e_s), A_i) (contact/transition.hpp).
+    const double sbar = p.s;
+    const double e_s = factor * g * tp.beta * w_bond / (tp.alpha * f_bond);
+    const double e_f = tp.alpha * f_bond * sbar / (p.kn() * g);
+    const bool clamped = e_s > a_i;
+    const double e_match = std::min(e_s, a_i);
+    const bool capped = tp.durability == contact::TransitionDurability::capped && e_f > e_match;
+    const double excess = capped ? std::min(std::sqrt(e_f * e_s), a_i) : e_match;
+    const double dc = capped ? 1.0 : e_f / e_match;
+    const double f_expect = dc * p.kn() * g * excess / sbar;
+    const double w_expect = dc * p.kn() * excess * excess / (2.0 * sbar);
     const double f_post = s.column(col(pr, "normal_force_N"))[k];
     const double w_post = s.column(col(pr, "energy_J"))[k];
     checks.push_back(within("a collision contact right after failure" + lab, state[k] - 2.0, 0.0,
                             "the failed bond is replaced at the failure step"));
-    checks.push_back(within("F_c / (α F⊥_b) − 1 right after failure" + lab,
-                            f_post / (tp.alpha * f_bond) - 1.0, 1e-6,
-                            "eq 32 imposed at the failure geometry; F⊥_b = D_b k* w δ closed "
-                            "form; " +
-                                kSphere));
+    checks.push_back(within(std::string(capped ? "F_c / (D_c = 1: k* g e/s̄)" : "F_c / (α F⊥_b)") +
+                                " − 1 right after failure" + lab,
+                            f_post / f_expect - 1.0, 1e-6,
+                            (capped ? std::string("D_c capped at 1: the force gives way to keep "
+                                                  "the energy bound; ")
+                                    : std::string("eq 32 imposed at the failure geometry; ")) +
+                                "F⊥_b = D_b k* w δ closed form; " + kSphere));
     checks.push_back(
         within(std::string("W_c / ") +
-                   (clamped ? "(α F⊥_b A_i/(2 b_w)) [A_o clamped]"
-                            : (factor == 2.0 ? "(β W⊥_b)" : "(β W⊥_b / 2) [eq 34 as printed]")) +
+                   (capped    ? "(D_c = 1: k* e²/(2 s̄)) [D_c capped]"
+                    : clamped ? "(α F⊥_b A_i/(2 b_w)) [A_o clamped]"
+                              : (factor == 2.0 ? "(β W⊥_b)" : "(β W⊥_b / 2) [eq 34 as printed]")) +
                    " − 1 right after failure" + lab,
                w_post / w_expect - 1.0, 1e-6,
                "eq 33 (or the A_o ≥ 0 clamp: force still α F⊥_b, energy "
-               "α F⊥_b A_i/(2 b_w)); A_i = sδ + δ²/(2√3), b_w = s + δ/√3; " +
+               "α F⊥_b A_i/(2 b_w); or the D_c ≤ 1 cap: e = min(√(e_f e_s), A_i)); "
+               "A_i = sδ + δ²/(2√3), b_w = s + δ/√3; " +
                    kSphere));
     checks.push_back(at_most("W_c / (β W⊥_b) right after failure" + lab,
                              w_post / (tp.beta * w_bond), 1.0 + 1e-6,
@@ -918,8 +933,11 @@ void evaluate_post_failure(const IdealisedRecord& rec, std::vector<Check>& check
   // Time to reach D_t: D_c starts from the transition's value (α = β = 1 clamped: D_c0 =
   // α F⊥_b s̄/(k* b_w A_i)) and falls by Γ f_r |σ_t|/σ_c dt per step from the step after failure.
   const double delta_f = v * ev->t_s;
-  const double dc0 = c.params.bond.transition.alpha * p.kn() * p.w() * delta_f * sbar /
-                     (p.kn() * p.chord_m(delta_f) * p.overlap_m2(delta_f));
+  const double dc0_solved = c.params.bond.transition.alpha * p.kn() * p.w() * delta_f * sbar /
+                            (p.kn() * p.chord_m(delta_f) * p.overlap_m2(delta_f));
+  const double dc0 = c.params.bond.transition.durability == contact::TransitionDurability::capped
+                         ? std::min(dc0_solved, 1.0)  // D_c ≤ 1 (contact/transition.hpp)
+                         : dc0_solved;
   const double t_res_ref =
       ev->t_s + std::ceil((std::min(dc0, d[k_fail]) - wk.residual_threshold) / (rate * dt)) * dt;
   checks.push_back(within("time D_c reached D_t − closed form (s)", t_residual - t_res_ref,

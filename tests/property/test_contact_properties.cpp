@@ -475,6 +475,7 @@ RC_GTEST_PROP(TransitionProperty, HitsForceAndEnergyTargets, ()) {
   contact::TransitionParams p;
   p.alpha = *rc::gen::inRange(1, 101) / 100.0;
   p.beta = *rc::gen::inRange(1, 101) / 100.0;
+  p.durability = contact::TransitionDurability::uncapped;  // the plain solution of eq 32-33
   const auto r = contact::bond_to_collision(in, p);
   RC_ASSERT(r.matched);
   RC_ASSERT(r.state.overlap_offset_m2 >= 0.0);
@@ -509,12 +510,53 @@ RC_GTEST_PROP(TransitionProperty, Eq34LiteralGivesHalfTheEnergy, ()) {
   p.alpha = *rc::gen::inRange(1, 101) / 100.0;
   p.beta = *rc::gen::inRange(1, 101) / 100.0;
   p.rule = contact::TransitionRule::eq34_literal;
+  p.durability = contact::TransitionDurability::uncapped;
   const auto r = contact::bond_to_collision(in, p);
   RC_PRE(!r.clamped);
   RC_ASSERT(std::abs(r.normal_force_N - p.alpha * in.bond_normal_force_N) <=
             1e-12 * in.bond_normal_force_N);
   const double half = 0.5 * p.beta * in.bond_normal_energy_J;
   RC_ASSERT(std::abs(r.energy_J - half) <= 1e-12 * half);
+}
+
+// The default D_c ≤ 1 (contact/transition.hpp): for random bond states and either rule, D_c ≤ 1,
+// A_o ≥ 0, force ≤ α F⊥_b and energy ≤ the rule's energy target (β W⊥_b, or β W⊥_b/2 for
+// eq34-literal); when the plain solution already has D_c ≤ 1 it is returned unchanged, and when
+// the cap acts without the A_o clamp the energy target is met exactly.
+RC_GTEST_PROP(TransitionProperty, CappedDurabilityNeverExceedsOneNorTheEnergyTarget, ()) {
+  contact::TransitionInput in;
+  in.bond_normal_force_N = 1e3 * *rc::gen::inRange(1, 10000);
+  in.bond_normal_energy_J = 1e1 * *rc::gen::inRange(1, 10000);
+  in.overlap_area_m2 = 1e-4 * *rc::gen::inRange(1, 10000);
+  in.normal_chord_m = 1e-2 * *rc::gen::inRange(1, 1000);
+  in.k_N_m2 = 1e6 * *rc::gen::inRange(1, 1000);
+  in.mean_side_m = 1e-2 * *rc::gen::inRange(10, 1000);
+  contact::TransitionParams p;
+  p.alpha = *rc::gen::inRange(1, 101) / 100.0;
+  p.beta = *rc::gen::inRange(1, 101) / 100.0;
+  if (*rc::gen::arbitrary<bool>()) p.rule = contact::TransitionRule::eq34_literal;
+  const auto r = contact::bond_to_collision(in, p);
+  contact::TransitionParams pu = p;
+  pu.durability = contact::TransitionDurability::uncapped;
+  const auto u = contact::bond_to_collision(in, pu);
+  RC_ASSERT(r.matched);
+  RC_ASSERT(r.state.durability <= 1.0);
+  RC_ASSERT(r.state.overlap_offset_m2 >= 0.0);
+  const double target = (p.rule == contact::TransitionRule::eq34_literal ? 0.5 : 1.0) * p.beta *
+                        in.bond_normal_energy_J;
+  // Rounding: a few operations on each side, ~1e-15 relative.
+  RC_ASSERT(r.energy_J <= target * (1.0 + 1e-12));
+  RC_ASSERT(r.normal_force_N <= p.alpha * in.bond_normal_force_N * (1.0 + 1e-12));
+  RC_CLASSIFY(r.capped, "capped");
+  if (u.state.durability <= 1.0) {
+    RC_ASSERT(!r.capped);
+    RC_ASSERT(r.state.durability == u.state.durability);
+    RC_ASSERT(r.state.overlap_offset_m2 == u.state.overlap_offset_m2);
+  } else {
+    RC_ASSERT(r.capped);
+    RC_ASSERT(r.state.durability == 1.0);
+    if (!r.clamped) RC_ASSERT(std::abs(r.energy_J - target) <= 1e-12 * target);
+  }
 }
 
 }  // namespace

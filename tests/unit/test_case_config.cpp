@@ -129,6 +129,7 @@ std::vector<Field> model_fields() {
       {"bond.alpha", [](P p) { return p.bond.transition.alpha; }},
       {"bond.beta", [](P p) { return p.bond.transition.beta; }},
       {"bond.transition", [](P p) { return as_number(p.bond.transition.rule); }},
+      {"bond.transition_durability", [](P p) { return as_number(p.bond.transition.durability); }},
       {"bond.detection_rel_tol", [](P p) { return p.bond.detection_rel_tol; }},
       {"collision.friction_coefficient", [](P p) { return p.collision.friction_coefficient; }},
       {"collision.viscous_coefficient", [](P p) { return p.collision.viscous_coefficient; }},
@@ -157,8 +158,8 @@ std::vector<Field> model_fields() {
 }
 
 // Every ModelParams field counted by hand from core/model/params.hpp (planet 3, equations and
-// coriolis 2, drag 4, bond 12, collision 8, coast 8, control 3).
-constexpr std::size_t kModelFieldCount = 40;
+// coriolis 2, drag 4, bond 13, collision 8, coast 8, control 3).
+constexpr std::size_t kModelFieldCount = 41;
 
 // Sets every documented key of the fixed tables to a value that differs from its default.
 constexpr std::string_view kEveryKey = R"(
@@ -240,6 +241,7 @@ durability_threshold = 0.2
 alpha = 0.5
 beta = 0.25
 transition = "eq34-literal"
+transition_durability = "uncapped"
 detection_rel_tol = 1.0e-5
 
 [collision]
@@ -302,7 +304,8 @@ ModelParams every_key_params() {
   p.bond.normal = contact::BondNormal::element_centric;
   p.bond.viscosity_N_s_m3 = 1.0e5;
   p.bond.strength = {3.0e6, -1.0e6, 0.6, 0.5, contact::DurabilityMode::abrupt, 0.2};
-  p.bond.transition = {0.5, 0.25, contact::TransitionRule::eq34_literal};
+  p.bond.transition = {0.5, 0.25, contact::TransitionRule::eq34_literal,
+                       contact::TransitionDurability::uncapped};
   p.bond.detection_rel_tol = 1.0e-5;
   p.collision.friction_coefficient = 0.3;
   p.collision.viscous_coefficient = 0.1;

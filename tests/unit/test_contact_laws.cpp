@@ -220,8 +220,10 @@ TEST(Transition, RealGeometryHitsAlphaForceAndBetaEnergy) {
       in.normal_chord_m = -before.area_gradient.dot(bond.normal);
       in.k_N_m2 = cspec.k_N_m2;
       in.mean_side_m = cspec.mean_side_m;
+      // The plain solution of eq 32-33 (D_c may exceed 1 here: β = 0.3 needs D_c ~ 3).
       const auto tr =
-          contact::bond_to_collision(in, {alpha, beta, contact::TransitionRule::solve_32_33});
+          contact::bond_to_collision(in, {alpha, beta, contact::TransitionRule::solve_32_33,
+                                          contact::TransitionDurability::uncapped});
       ASSERT_TRUE(tr.matched);
       EXPECT_GE(tr.state.overlap_offset_m2, 0.0);
       const auto after = contact::collision_force(cspec, tr.state, {w1, w2, g.body1, g.body2}, x);
@@ -234,6 +236,89 @@ TEST(Transition, RealGeometryHitsAlphaForceAndBetaEnergy) {
         EXPECT_NEAR(after.energy_J, beta * bond.normal_energy_J, 1e-12 * bond.normal_energy_J);
       }
     }
+  }
+}
+
+// D_c ≤ 1 by default (contact/transition.hpp, docs/equations.md). Numbers chosen by hand:
+// k* = 1e6 N/m², s̄ = 1 m, g = 1 m, F⊥_b = 1000 N, α = 1, β = 0.5. The force-matching excess at
+// D_c = 1 is e_f = α F s̄/(k* g) = 1e-3 m², the eq 33 excess e_s = 2 g β W/(α F).
+TEST(Transition, DurabilityCappedAtOneKeepsEnergyBoundAndGivesUpForce) {
+  contact::TransitionInput in;
+  in.bond_normal_force_N = 1000.0;
+  in.normal_chord_m = 1.0;
+  in.k_N_m2 = 1e6;
+  in.mean_side_m = 1.0;
+  const auto run = [&](double w, double area, contact::TransitionRule rule,
+                       contact::TransitionDurability cap) {
+    in.bond_normal_energy_J = w;
+    in.overlap_area_m2 = area;
+    return contact::bond_to_collision(in, {1.0, 0.5, rule, cap});
+  };
+  using R = contact::TransitionRule;
+  using D = contact::TransitionDurability;
+  {
+    // W = 0.25 J: e_s = 2.5e-4 m², so eq 35 gives D_c = e_f/e_s = 4 (uncapped: force 1000 N,
+    // energy β W = 0.125 J). Capped: D_c = 1, e = √(e_f e_s) = 5e-4 m², force k* g e/s̄ = 500 N
+    // = α F/√4, energy k* e²/(2 s̄) = 0.125 J = β W.
+    const auto u = run(0.25, 10.0, R::solve_32_33, D::uncapped);
+    EXPECT_NEAR(u.state.durability, 4.0, 1e-12);
+    EXPECT_NEAR(u.normal_force_N, 1000.0, 1e-9);
+    EXPECT_NEAR(u.energy_J, 0.125, 1e-13);
+    EXPECT_FALSE(u.capped);
+    const auto c = run(0.25, 10.0, R::solve_32_33, D::capped);
+    EXPECT_TRUE(c.matched);
+    EXPECT_TRUE(c.capped);
+    EXPECT_FALSE(c.clamped);
+    EXPECT_EQ(c.state.durability, 1.0);
+    EXPECT_NEAR(c.state.overlap_offset_m2, 10.0 - 5e-4, 1e-12);
+    EXPECT_NEAR(c.normal_force_N, 500.0, 1e-8);
+    EXPECT_NEAR(c.energy_J, 0.125, 1e-13);
+    // The default is the cap.
+    EXPECT_EQ(contact::TransitionParams{}.durability, D::capped);
+  }
+  {
+    // eq34-literal: e_s = 1.25e-4 m² (D_c = 8 uncapped); capped: e = √(1.25e-7) m², force
+    // 1e6 √(1.25e-7) = 353.553... N, energy 0.0625 J = β W/2.
+    const auto c = run(0.25, 10.0, R::eq34_literal, D::capped);
+    EXPECT_EQ(c.state.durability, 1.0);
+    EXPECT_NEAR(c.normal_force_N, 353.5533905932738, 1e-8);
+    EXPECT_NEAR(c.energy_J, 0.0625, 1e-13);
+    EXPECT_NEAR(run(0.25, 10.0, R::eq34_literal, D::uncapped).state.durability, 8.0, 1e-12);
+  }
+  {
+    // Capped and A_o ≥ 0 clamped: A_i = 3e-4 m² < 5e-4 m²: e = A_i, A_o = 0, D_c = 1, force
+    // 300 N, energy 1e6 · 9e-8/2 = 0.045 J < β W.
+    const auto c = run(0.25, 3e-4, R::solve_32_33, D::capped);
+    EXPECT_TRUE(c.capped);
+    EXPECT_TRUE(c.clamped);
+    EXPECT_EQ(c.state.durability, 1.0);
+    EXPECT_EQ(c.state.overlap_offset_m2, 0.0);
+    EXPECT_NEAR(c.normal_force_N, 300.0, 1e-9);
+    EXPECT_NEAR(c.energy_J, 0.045, 1e-14);
+  }
+  {
+    // W = 4 J: e_s = 4e-3 m², D_c = 0.25 ≤ 1, so the cap changes nothing: force 1000 N, energy
+    // 2 J. With A_i = 2e-3 m² (clamped, ≥ e_f): e = A_i, D_c = e_f/A_i = 0.5, force 1000 N,
+    // energy 0.5 · 1e6 · 4e-6/2 = 1 J. With A_i = 5e-4 m² < e_f: uncapped D_c = 2; capped
+    // D_c = 1, e = A_i, force 500 N, energy 0.125 J.
+    const auto a = run(4.0, 10.0, R::solve_32_33, D::capped);
+    EXPECT_FALSE(a.capped);
+    EXPECT_NEAR(a.state.durability, 0.25, 1e-15);
+    EXPECT_NEAR(a.normal_force_N, 1000.0, 1e-9);
+    EXPECT_NEAR(a.energy_J, 2.0, 1e-12);
+    const auto b = run(4.0, 2e-3, R::solve_32_33, D::capped);
+    EXPECT_FALSE(b.capped);
+    EXPECT_TRUE(b.clamped);
+    EXPECT_NEAR(b.state.durability, 0.5, 1e-15);
+    EXPECT_NEAR(b.normal_force_N, 1000.0, 1e-9);
+    EXPECT_NEAR(b.energy_J, 1.0, 1e-12);
+    const auto c = run(4.0, 5e-4, R::solve_32_33, D::capped);
+    EXPECT_TRUE(c.capped);
+    EXPECT_EQ(c.state.durability, 1.0);
+    EXPECT_EQ(c.state.overlap_offset_m2, 0.0);
+    EXPECT_NEAR(c.normal_force_N, 500.0, 1e-9);
+    EXPECT_NEAR(c.energy_J, 0.125, 1e-13);
+    EXPECT_NEAR(run(4.0, 5e-4, R::solve_32_33, D::uncapped).state.durability, 2.0, 1e-12);
   }
 }
 
@@ -301,6 +386,9 @@ TEST(Collision, Eq21MinMassCapReversesSlidingForEqualMasses) {
 TEST(Registry, NamesRoundTripAndCoverEveryEquation) {
   for (const auto& row : contact::transition_rule_names()) {
     EXPECT_EQ(contact::find_variant(contact::transition_rule_names(), row.name), row.value);
+  }
+  for (const auto& row : contact::transition_durability_names()) {
+    EXPECT_EQ(contact::find_variant(contact::transition_durability_names(), row.name), row.value);
   }
   EXPECT_FALSE(contact::find_variant(contact::bond_normal_names(), "sideways").has_value());
   EXPECT_EQ(
