@@ -168,9 +168,9 @@ void WorldDynamics::rhs(double t, const Vector& y, Vector& dydt, std::uint32_t g
         // Sect. 2.5: the control element is pushed towards its neighbour with the traction
         // σ_target + κ (σ_target − σ_n) over the bonded face; σ_n = σ_target is the equilibrium.
         // The traction is external: it acts on the control element alone (its reaction is on
-        // whatever holds the boundary stress, outside the system), so its power F·V + N ω_z
-        // at the control element is work put into the system. Only a free control element
-        // is pushed: a fixed or prescribed one does not respond to forces.
+        // whatever holds the boundary stress, outside the system), so its power F·V at the
+        // control element (applied at the centroid: no torque) is work put into the system.
+        // Only a free control element is pushed: a fixed or prescribed one does not respond.
         const ControlParams& cp = p.control;
         const double traction =
             cp.target_stress_Pa + cp.gain * (cp.target_stress_Pa - r.sigma_n_Pa);
