@@ -130,6 +130,7 @@ std::vector<Field> model_fields() {
       {"bond.alpha", [](P p) { return p.bond.transition.alpha; }},
       {"bond.beta", [](P p) { return p.bond.transition.beta; }},
       {"bond.transition", [](P p) { return as_number(p.bond.transition.rule); }},
+      {"bond.transition_durability", [](P p) { return as_number(p.bond.transition.durability); }},
       {"bond.detection_rel_tol", [](P p) { return p.bond.detection_rel_tol; }},
       {"collision.friction_coefficient", [](P p) { return p.collision.friction_coefficient; }},
       {"collision.viscous_coefficient", [](P p) { return p.collision.viscous_coefficient; }},
@@ -159,8 +160,8 @@ std::vector<Field> model_fields() {
 }
 
 // Every ModelParams field counted by hand from core/model/params.hpp (planet 3, equations and
-// coriolis 2, drag 4, bond 13, collision 9, coast 8, control 3).
-constexpr std::size_t kModelFieldCount = 42;
+// coriolis 2, drag 4, bond 14, collision 9, coast 8, control 3).
+constexpr std::size_t kModelFieldCount = 43;
 
 // Sets every documented key of the fixed tables to a value that differs from its default.
 constexpr std::string_view kEveryKey = R"(
@@ -248,6 +249,7 @@ durability_threshold = 0.2
 alpha = 0.5
 beta = 0.25
 transition = "eq34-literal"
+transition_durability = "uncapped"
 detection_rel_tol = 1.0e-5
 
 [collision]
@@ -312,7 +314,8 @@ ModelParams every_key_params() {
   p.bond.couple = contact::BondCouple::corner_springs;
   p.bond.viscosity_N_s_m3 = 1.0e5;
   p.bond.strength = {3.0e6, -1.0e6, 0.6, 0.5, contact::DurabilityMode::abrupt, 0.2};
-  p.bond.transition = {0.5, 0.25, contact::TransitionRule::eq34_literal};
+  p.bond.transition = {0.5, 0.25, contact::TransitionRule::eq34_literal,
+                       contact::TransitionDurability::uncapped};
   p.bond.detection_rel_tol = 1.0e-5;
   p.collision.friction_coefficient = 0.3;
   p.collision.viscous_coefficient = 0.1;
@@ -854,6 +857,34 @@ TEST(CaseExamples, SheetWind) {
   }
 }
 
+// The control-driven sheet (issue 11): the first element of each row is a control element, the
+// last a coast element; wind and ocean drag off.
+TEST(CaseExamples, SheetControl) {
+  const CaseConfig c = read_case_file(kSourceDir / "cases/sheet-control.toml");
+  EXPECT_EQ(c.name, "sheet-control");
+  const model::World w(make_world_spec(c));
+  ASSERT_EQ(w.size(), 20 * 21);
+  int control = 0, coast = 0;
+  for (int e = 0; e < w.size(); ++e) {
+    const int col = e % 21;
+    const model::ElementKind want = col == 0    ? model::ElementKind::control
+                                    : col == 20 ? model::ElementKind::coast
+                                                : model::ElementKind::ice;
+    ASSERT_EQ(w.element(e).kind, want) << e;
+    control += want == model::ElementKind::control;
+    coast += want == model::ElementKind::coast;
+    ASSERT_EQ(w.motion(e),
+              want == model::ElementKind::coast ? model::Motion::fixed : model::Motion::free);
+  }
+  EXPECT_EQ(control, 20);
+  EXPECT_EQ(coast, 20);
+  EXPECT_EQ(c.params.control.target_stress_Pa, 2e4);
+  EXPECT_EQ(c.params.drag.air_drag_coefficient, 0.0);
+  EXPECT_EQ(c.params.drag.water_drag_coefficient, 0.0);
+  const double omega = std::sqrt(w.max_stiffness_rate2());
+  EXPECT_LE(c.time.dt_s, 0.5 / omega);
+}
+
 TEST(CaseExamples, TwoHexagonsOscillation) {
   const CaseConfig c = read_case_file(kSourceDir / "cases/two-hexagons-oscillation.toml");
   EXPECT_FALSE(c.params.coriolis);
@@ -956,7 +987,7 @@ TEST(CaseConfig, EffectiveParametersListEveryKeyOnce) {
   const auto list = c.effective_parameters();
   const auto map = as_map(c);
   // case 2 + time 4 + output 4 + checks 3 + elements.source 1 + lattice 11 + model parameters
-  // 42 + three uniform forcing fields (kind, turning angle, east, north) 12.
+  // 43 + three uniform forcing fields (kind, turning angle, east, north) 12.
   EXPECT_EQ(list.size(), 2u + 4u + 4u + 3u + 1u + 11u + kModelFieldCount + 12u);
   std::size_t model_keys = 0;
   for (const auto& [k, v] : list) {
