@@ -93,7 +93,8 @@ void register_run(CLI::App& app, Commands& commands) {
                   << "  energy budget: max |residual| = " << s.max_abs_residual_J << " J ("
                   << s.residual_fraction << " of the largest budget term)\n"
                   << "  contacts: largest overlap " << 100.0 * s.max_overlap_fraction
-                  << " % of the smaller element";
+                  << " % of the smaller element (mean at the end "
+                  << 100.0 * s.mean_overlap_fraction << " %)";
         if (std::isfinite(s.live_dt_limit_s)) {
           std::cout << "; stiffness limit 1/omega from the live contacts " << s.live_dt_limit_s
                     << " s (at the start " << s.dt_limit_s << " s)";

@@ -122,6 +122,7 @@ class Recorder final : public integrators::StepObserver {
   // false when strict mode stops the run.
   bool watch(double t) {
     const model::ContactHealth& h = dyn_.health();
+    summary_.mean_overlap_fraction = h.mean_overlap_fraction;
     if (h.max_overlap_fraction > summary_.max_overlap_fraction) {
       summary_.max_overlap_fraction = h.max_overlap_fraction;
       summary_.max_overlap_t_s = t;

@@ -61,8 +61,9 @@ struct RunSummary {
   /// max_abs_residual_J over the largest budget term (|E(0)|, |E(t_end)|, inputs, losses).
   double residual_fraction = 0.0;
   double live_dt_limit_s = std::numeric_limits<double>::infinity();  ///< smallest 1/ω_live seen
-  double max_overlap_fraction = 0.0;  ///< largest collision overlap / smaller element area seen
-  double max_overlap_t_s = 0.0;       ///< when
+  double max_overlap_fraction = 0.0;   ///< largest collision overlap / smaller element area seen
+  double max_overlap_t_s = 0.0;        ///< when
+  double mean_overlap_fraction = 0.0;  ///< mean over the touching pairs at the last step
   int max_overlap_i = -1, max_overlap_j = -1;
   /// What the run checks found, one sentence each with what to try; empty when all passed.
   std::vector<std::string> warnings;

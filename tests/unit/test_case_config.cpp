@@ -860,8 +860,8 @@ TEST(CaseExamples, SheetWind) {
 // The control-driven sheet (issue 11): the first element of each row is a control element, the
 // last a coast element; wind and ocean drag off.
 TEST(CaseExamples, SheetControl) {
-  const CaseConfig c = read_case_file(kSourceDir / "cases/sheet-control.toml");
-  EXPECT_EQ(c.name, "sheet-control");
+  const CaseConfig c = read_case_file(kSourceDir / "cases/dense/sheet-control.toml");
+  EXPECT_EQ(c.name, "dense-sheet-control");
   const model::World w(make_world_spec(c));
   ASSERT_EQ(w.size(), 20 * 21);
   int control = 0, coast = 0;

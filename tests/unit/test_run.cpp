@@ -269,3 +269,104 @@ TEST(RunCli, ShippedCaseRunsByNameAndUnknownIntegratorIsRefused) {
 
 }  // namespace
 }  // namespace qusi::app
+
+namespace qusi::app {
+namespace {
+
+// The run checks of docs/cli.md "Run checks" (issue 11), end to end. A 6 x 7 field of separate
+// hexagon floes (the last column coast) blown into the wall from rest for 120 s: with the default
+// friction relaxation (tau = 4 dt) the run is sound but the text scheme's first-order energy
+// error while the floes accelerate leaves a budget residual of a few percent of the largest term
+// (measured 2.6 %), above the default 1 % tolerance; with tau = dt (the text's eq 21 literally)
+// the five sticking contacts of one floe relax faster than the explicit step allows.
+std::string small_wall_case(double cap_time_s) {
+  std::string set = "[";
+  for (int e = 0; e < 42; ++e) set += (e > 0 ? ", " : "") + std::to_string(e);
+  return R"(
+[case]
+name = "small-wall"
+[time]
+dt_s = 0.25
+t_end_s = 120.0
+[output]
+interval_s = 60.0
+[elements]
+source = "lattice"
+[elements.lattice]
+rows = 6
+cols = 7
+side_m = 1000.0
+centre_lon_deg = -170.0
+centre_lat_deg = 72.0
+[[elements.set]]
+elements = )" +
+         set + R"(]
+bond = false
+[[elements.set]]
+elements = [6, 13, 20, 27, 34, 41]
+kind = "coast"
+[forcing.wind]
+kind = "uniform"
+east = 10.0
+[collision]
+cap_time_s = )" +
+         std::to_string(cap_time_s) + "\n";
+}
+
+class RunChecksCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("qusi-run-checks-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write_case(double cap_time_s) const {
+    const fs::path p = dir_ / "small-wall.toml";
+    std::ofstream(p) << small_wall_case(cap_time_s);
+    return p.string();
+  }
+  fs::path dir_;
+};
+
+TEST_F(RunChecksCli, BudgetThatDoesNotCloseWarnsAndFailsOnlyWhenStrict) {
+  const std::string c = write_case(0.0);
+  const std::string out = (dir_ / "o.h5").string();
+  const auto warn = testing::run_qusi("run '" + c + "' --out '" + out + "'");
+  EXPECT_EQ(warn.code, 0) << warn.err;
+  EXPECT_NE(warn.err.find("energy budget does not close"), std::string::npos) << warn.err;
+  EXPECT_NE(warn.err.find("checks.budget_tolerance = 0.01"), std::string::npos) << warn.err;
+  EXPECT_NE(warn.out.find("contacts: largest overlap"), std::string::npos) << warn.out;
+  const auto strict = testing::run_qusi("run '" + c + "' --out '" + out + "' --overwrite --strict");
+  EXPECT_EQ(strict.code, 4) << strict.err;
+  EXPECT_NE(strict.err.find("energy budget does not close"), std::string::npos) << strict.err;
+  // The output is complete all the same: the last frame is at t_end.
+  const auto t = read_all(out, "frames/t_s");
+  ASSERT_FALSE(t.empty());
+  EXPECT_EQ(t.back(), 120.0);
+  // A tolerance above the residual passes, strict or not.
+  const auto loose = testing::run_qusi("run '" + c + "' --out '" + out +
+                                       "' --overwrite --strict --budget-tolerance 0.2");
+  EXPECT_EQ(loose.code, 0) << loose.err;
+  EXPECT_EQ(loose.err.find("warning"), std::string::npos) << loose.err;
+}
+
+TEST_F(RunChecksCli, FrictionRelaxingFasterThanTheStepStopsAStrictRun) {
+  const std::string c = write_case(0.25);
+  const std::string out = (dir_ / "o.h5").string();
+  const auto warn = testing::run_qusi("run '" + c + "' --out '" + out + "'");
+  EXPECT_EQ(warn.code, 0) << warn.err;
+  EXPECT_NE(warn.err.find("relaxing at 1/tau"), std::string::npos) << warn.err;
+  const auto strict = testing::run_qusi("run '" + c + "' --out '" + out + "' --overwrite --strict");
+  EXPECT_EQ(strict.code, 4) << strict.err;
+  EXPECT_NE(strict.err.find("run stopped by a check"), std::string::npos) << strict.err;
+  // Stopped at once (within the first seconds, where the floes first touch with friction), with
+  // that state saved as a stop frame (kind 1) that a restart could continue from.
+  const auto t = read_all(out, "frames/t_s");
+  ASSERT_GE(t.size(), 2u);
+  EXPECT_LT(t.back(), 10.0);
+  const auto kind = model::h5::File::open_read_only(out).read<std::uint8_t>("frames/kind").values;
+  EXPECT_EQ(kind.back(), 1);
+}
+
+}  // namespace
+}  // namespace qusi::app

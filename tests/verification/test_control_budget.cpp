@@ -1,7 +1,7 @@
-// The shipped control-driven sheet (cases/sheet-control.toml, issue 11) closes its energy budget:
-// the control elements' traction work and damping loss are booked. A missing channel leaves a
-// residual of the order of the largest budget term whatever dt (before the control channels:
-// 15.5 times it with text-euler, 22.8 times with arkode-erk-adaptive); with both booked only the
+// The shipped control-driven sheet (cases/dense/sheet-control.toml, issue 11) closes its energy
+// budget: the control elements' traction work and damping loss are booked. A missing channel leaves
+// a residual of the order of the largest budget term whatever dt (before the control channels: 15.5
+// times it with text-euler, 22.8 times with arkode-erk-adaptive); with both booked only the
 // scheme's error and the failures' step quantisation remain, and they shrink with dt.
 #include <gtest/gtest.h>
 
@@ -20,7 +20,7 @@ double largest_term(const app::RunSummary& s) {
 }
 
 TEST(ControlBudget, SheetControlClosesAndShrinksWithDt) {
-  const cases::CaseConfig config = *cases::find_case("sheet-control");
+  const cases::CaseConfig config = *cases::find_case("dense-sheet-control");
   double residual[2];
   for (int k = 0; k < 2; ++k) {
     app::RunOptions opt;

@@ -38,9 +38,10 @@ PackRun run_pack(const std::string& name, double t_end_s, const std::string& int
     r.bonds_failed_fraction =
         static_cast<double>(r.s.bonds_initial - r.s.bonds_final) / r.s.bonds_initial;
   }
-  std::printf("| %s | %s | %.0f s | %.3g | %.3g J | %.3g | %.3g %% | %.3g s |\n", name.c_str(),
-              integrator.c_str(), t_end_s, r.s.residual_fraction, r.s.final.kinetic_J,
-              r.bonds_failed_fraction, 100.0 * r.s.max_overlap_fraction, r.s.live_dt_limit_s);
+  std::printf("| %s | %s | %.0f s | %.3g | %.3g J | %.3g | %.3g %% | %.3g %% | %.3g s |\n",
+              name.c_str(), integrator.c_str(), t_end_s, r.s.residual_fraction, r.s.final.kinetic_J,
+              r.bonds_failed_fraction, 100.0 * r.s.mean_overlap_fraction,
+              100.0 * r.s.max_overlap_fraction, r.s.live_dt_limit_s);
   return r;
 }
 
@@ -96,6 +97,18 @@ TEST(DensePack, SheetFailingAgainstWallClosesTheBudget) {
   EXPECT_GT(te.bonds_failed_fraction, 0.05);
   EXPECT_GT(te.s.final.damage_loss_J, 0.0);
   const PackRun rk = run_pack("dense-sheet-wall", 600.0, "lie-rk4");
+  expect_sound(rk, 1e-4);
+  EXPECT_GT(rk.bonds_failed_fraction, 0.05);
+}
+
+// The bonded sheet compressed by a column of control elements against the coast, 5 min (the
+// whole case): the inputs are the control traction's work, the losses its damping, and failed
+// bonds. Default stepper below 1 % (measured 0.39 %), lie-rk4 below 1e-4 (measured 9e-7).
+TEST(DensePack, SheetPushedByControlElementsClosesTheBudget) {
+  const PackRun te = run_pack("dense-sheet-control", 300.0, "text-euler");
+  expect_sound(te, 0.01);
+  EXPECT_GT(te.bonds_failed_fraction, 0.05);
+  const PackRun rk = run_pack("dense-sheet-control", 300.0, "lie-rk4");
   expect_sound(rk, 1e-4);
   EXPECT_GT(rk.bonds_failed_fraction, 0.05);
 }
