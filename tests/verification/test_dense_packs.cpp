@@ -77,6 +77,16 @@ TEST(DensePack, FloesIntoWallCloseTheBudget) {
   EXPECT_NEAR(friction_te / friction_rk, 1.0, 0.1);
 }
 
+// The implicit-explicit ARKODE stepper (dissipation implicit) on the same field, 30 s: with
+// tau = dt its Newton iteration failed on the friction at t = 13-16 s (ARK_CONV_FAILURE, with
+// either friction law); with the default tau = 4 dt the implicit friction is a well-conditioned
+// dashpot and the run closes its budget to rounding of the Newton tolerance (measured 1e-7).
+TEST(DensePack, FloesIntoWallRunUnderImex) {
+  const PackRun r = run_pack("dense-floes-wall", 30.0, "arkode-imex");
+  EXPECT_EQ(r.s.t_end_s, 30.0);
+  expect_sound(r, 1e-5);
+}
+
 // The same field with the text's literal relaxation time tau = dt: the run's own check must see
 // the chatter (friction relaxation beyond the explicit limit) and the budget must fail, which is
 // what the bound above guards against.
