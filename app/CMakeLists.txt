@@ -1,8 +1,8 @@
 # The runner (case -> world -> stepper -> HDF5) is a library so that the suite and the tests use
 # exactly what `qusi run` uses.
 qusi_library(qusi_runner
-  SOURCES runner.cpp
-  DEPS qusi_cases qusi_integrators qusi_core)
+  SOURCES runner.cpp dense_pack_run.cpp
+  DEPS qusi_verification qusi_cases qusi_integrators qusi_core)
 
 add_executable(qusi main.cpp commands.cpp cmd_check_elements.cpp cmd_run.cpp cmd_list.cpp cmd_audit.cpp cmd_mesh.cpp
                cmd_suite.cpp cmd_compare.cpp)

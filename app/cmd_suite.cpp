@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "app/commands.hpp"
+#include "app/dense_pack_run.hpp"
 #include "app/exit_codes.hpp"
 #include "app/runner.hpp"
 #include "core/model/errors.hpp"
@@ -123,7 +124,11 @@ int run_suite(const SuiteArgs& args) {
   fs::create_directories(dir / "runs");
   const auto idealised = verification::idealised_cases();
   const auto analytic = verification::analytic_cases();
-  Progress progress(static_cast<int>(idealised.size() + analytic.size()) + 2);
+  // The dense packs (issue 11) take about a minute: the full tier runs them; CI's fast tier
+  // leaves them to the ctest verification tier, which runs the same rows.
+  const std::span<const verification::DensePackRow> dense =
+      args.fast ? std::span<const verification::DensePackRow>{} : verification::dense_pack_rows();
+  Progress progress(static_cast<int>(idealised.size() + analytic.size() + dense.size()) + 2);
   json summary = {
       {"format", "qusi-suite-summary"},
       {"format_version", 1},
@@ -241,6 +246,53 @@ int run_suite(const SuiteArgs& args) {
                       ? "run failed"
                       : count(failed_of(r.checks), static_cast<int>(r.checks.size()), "checks"),
                   r.wall_s);
+  }
+  // Dense packs: many-element runs held to the budget and their own physics (docs/verification.md
+  // "Dense packs"); checks only, no metrics (the fast tier's baseline does not hold them).
+  for (const verification::DensePackRow& row : dense) {
+    const auto t_row = std::chrono::steady_clock::now();
+    const std::string label = verification::dense_pack_label(row);
+    json entry = {{"name", label},
+                  {"kind", "dense"},
+                  {"case", std::string(row.case_name)},
+                  {"integrator", std::string(row.integrator)},
+                  {"t_end_s", row.t_end_s}};
+    std::vector<verification::Check> checks;
+    try {
+      const DensePackRun r = run_dense_pack(row);
+      const verification::DensePackFigures& f = r.figures;
+      checks = verification::dense_pack_checks(row, f);
+      entry["steps"] = r.summary.steps;
+      entry["figures"] = {{"residual_fraction", number(f.residual_fraction)},
+                          {"kinetic_J", number(f.kinetic_J)},
+                          {"inputs_J", number(f.inputs_J)},
+                          {"losses_J", number(f.losses_J)},
+                          {"bonds_failed_fraction", number(f.bonds_failed_fraction)},
+                          {"mean_overlap_fraction", number(f.mean_overlap_fraction)},
+                          {"max_overlap_fraction", number(f.max_overlap_fraction)},
+                          {"live_dt_limit_s", number(f.live_dt_limit_s)}};
+      entry["warnings"] = f.warnings;
+      entry["failure"] = "";
+    } catch (const std::exception& e) {
+      entry["failure"] = e.what();
+      all_ran = false;
+      ++tally.failed;
+    }
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_row).count();
+    json cj = json::array();
+    for (const auto& k : checks) cj.push_back(check_json(k));
+    const bool pass = entry["failure"].get<std::string>().empty() && failed_of(checks) == 0;
+    entry["checks"] = cj;
+    entry["pass"] = pass;
+    entry["wall_s"] = wall;
+    tally.add(checks);
+    progress.line("dense", label, pass,
+                  entry["failure"].get<std::string>().empty()
+                      ? count(failed_of(checks), static_cast<int>(checks.size()), "checks")
+                      : "run failed",
+                  wall);
+    cases.push_back(entry);
   }
   summary["cases"] = cases;
 

@@ -437,6 +437,36 @@ def main(argv):
         md.append("## Cross-case checks\n\n" + m)
         h.append("<h2>Cross-case checks</h2>" + hh)
 
+    dense = [c for c in cases if c["kind"] == "dense"]
+    if dense:
+        md.append("## Dense packs\n\nMany-element runs (cases/dense/, shortened) held to the "
+                  "energy budget and their own physics (docs/verification.md \"Dense packs\").\n")
+        md.append("| run | t_end | residual / largest term | KE end (J) | bonds failed | "
+                  "mean overlap | max overlap | live 1/ω (s) | result |\n"
+                  "|---|---|---|---|---|---|---|---|---|")
+        h.append("<h2>Dense packs</h2><table><tr><th>run</th><th>t_end</th>"
+                 "<th>residual / largest term</th><th>KE end (J)</th><th>bonds failed</th>"
+                 "<th>mean overlap</th><th>max overlap</th><th>live 1/ω (s)</th>"
+                 "<th>result</th></tr>")
+        for c in dense:
+            fg = c.get("figures", {})
+            vals = [fmt(fg.get("residual_fraction")), fmt(fg.get("kinetic_J")),
+                    fmt(fg.get("bonds_failed_fraction")), fmt(fg.get("mean_overlap_fraction")),
+                    fmt(fg.get("max_overlap_fraction")), fmt(fg.get("live_dt_limit_s"))]
+            md.append(f"| <a id=\"{c['name']}\"></a>{c['name']} | {c['t_end_s']:g} s | "
+                      + " | ".join(vals) + f" | {status(c['pass'])} |")
+            h.append(f"<tr><td id='{html.escape(c['name'])}'>{html.escape(c['name'])}</td>"
+                     f"<td>{c['t_end_s']:g} s</td>" + "".join(f"<td>{v}</td>" for v in vals)
+                     + f"<td class='{'pass' if c['pass'] else 'fail'}'>"
+                     f"{'pass' if c['pass'] else 'FAIL'}</td></tr>")
+        h.append("</table>")
+        md.append("")
+        for c in dense:
+            m, hh = check_table(c["checks"])
+            md.append(f"### {c['name']}\n\n" + (f"Run failed: {c['failure']}\n\n"
+                                                   if c.get("failure") else "") + m)
+            h.append(f"<h3>{html.escape(c['name'])}</h3>" + hh)
+
     md.append("## Idealised cases (Part II)\n")
     h.append("<h2>Idealised cases (Part II)</h2>")
     for c in idealised:

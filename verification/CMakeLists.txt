@@ -6,6 +6,6 @@ qusi_library(qusi_box2d_crosscheck
 
 # Analytic verification cases and the audits.
 qusi_library(qusi_verification
-  SOURCES point_mass.cpp analytic_cases.cpp idealised_cases.cpp audits.cpp
+  SOURCES point_mass.cpp analytic_cases.cpp idealised_cases.cpp dense_packs.cpp audits.cpp
   DEPS qusi_cases qusi_integrators qusi_core
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
