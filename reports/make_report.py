@@ -442,11 +442,11 @@ def main(argv):
         md.append("## Dense packs\n\nMany-element runs (cases/dense/, shortened) held to the "
                   "energy budget and their own physics (docs/verification.md \"Dense packs\").\n")
         md.append("| run | t_end | residual / largest term | KE end (J) | bonds failed | "
-                  "mean overlap | max overlap | live 1/ω (s) | result |\n"
+                  "mean overlap / area | max overlap / area | live 1/ω (s) | result |\n"
                   "|---|---|---|---|---|---|---|---|---|")
         h.append("<h2>Dense packs</h2><table><tr><th>run</th><th>t_end</th>"
                  "<th>residual / largest term</th><th>KE end (J)</th><th>bonds failed</th>"
-                 "<th>mean overlap</th><th>max overlap</th><th>live 1/ω (s)</th>"
+                 "<th>mean overlap / area</th><th>max overlap / area</th><th>live 1/ω (s)</th>"
                  "<th>result</th></tr>")
         for c in dense:
             fg = c.get("figures", {})
