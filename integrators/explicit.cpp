@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "core/geom/quaternion.hpp"
@@ -67,13 +68,26 @@ StepResult SymplecticEuler::step(Dynamics& dynamics, Vector& y, double t, double
 AdamsBashforth::AdamsBashforth(int order) : order_(order) {
   if (order != 2 && order != 3) throw std::invalid_argument("Adams-Bashforth: order 2 or 3");
   name_ = order == 2 ? "ab2" : "ab3";
-  traits_ = {order, true, false, false, false};
+  // Start-up: order - 1 Runge-Kutta steps of `order` stages each, so (order - 1)^2 evaluations
+  // beyond one per step (Heun: 1; Kutta's third-order: 2 x 2).
+  traits_ = {order, true, false, false, false, 0, 1, (order - 1) * (order - 1)};
 }
 
 StepResult AdamsBashforth::step(Dynamics& dynamics, Vector& y, double t, double dt) {
-  // A changed step length (the shortened last step) invalidates the equal-spacing history.
-  if (!history_.empty() && std::abs(dt - h_) > 1e-12 * h_) history_.clear();
-  h_ = dt;
+  // A changed step length (the shortened last step, a new dt) invalidates the equal-spacing
+  // history. A step that differs from the history's only by the rounding of t does not: the
+  // driver's fixed steps are h_n = fl(t0 + (n+1) dt) - fl(t0 + n dt), each time rounded to half
+  // an ulp (plus half an ulp for the product), so h_n = dt within ~2.5 ulp(t) and two such steps
+  // within ~5 ulp(t); past t/dt ~ 4500 that exceeds any fixed relative tolerance of 1e-12. The
+  // slack is 8 eps (|t| + |dt|) >= 8 ulp(t + dt). Using the equal-spacing coefficients on steps
+  // that differ by a relative e = slack/dt changes the increment by ~(e/2) h (f_n - f_{n-1}) =
+  // O(e h^2 f'), far below the rounding of the state itself (e <= 16 eps t/dt). h_ stays the
+  // step length at the start of the history, so rounding differences cannot accumulate into a
+  // real change.
+  const double rounding_slack =
+      8.0 * std::numeric_limits<double>::epsilon() * (std::abs(t) + std::abs(dt));
+  if (!history_.empty() && std::abs(dt - h_) > rounding_slack) history_.clear();
+  if (history_.empty()) h_ = dt;
   dynamics.rhs(t, y, f_);
   int evals = 1;
   if (static_cast<int>(history_.size()) < order_ - 1) {

@@ -50,8 +50,9 @@ class SymplecticEuler final : public Stepper {
 };
 
 /// Adams-Bashforth of order 2 or 3 on the whole state (q projected by after_step). Start-up and
-/// restart after a topology change or a change of step length use the explicit Runge-Kutta
-/// method of the same order (Heun, Kutta's third-order), so the order holds from the first step.
+/// restart after a topology change or a real change of step length (more than the rounding of
+/// t: the shortened last step, a new dt) use the explicit Runge-Kutta method of the same order
+/// (Heun, Kutta's third-order), so the order holds from the first step.
 class AdamsBashforth final : public Stepper {
  public:
   explicit AdamsBashforth(int order);
@@ -68,7 +69,7 @@ class AdamsBashforth final : public Stepper {
   std::string name_;
   StepperTraits traits_;
   std::vector<Vector> history_;  ///< f at the previous steps, newest last
-  double h_ = 0.0;               ///< step length of the history
+  double h_ = 0.0;               ///< step length at the start of the history
   Vector f_, tmp_;
 };
 

@@ -30,6 +30,11 @@ struct StepperTraits {
   /// Order when every acceleration depends on position only (no drag, damping, Coriolis or
   /// gyroscopic terms): higher than `order` for Verlet-type schemes, 0 meaning "same as order".
   int conservative_order = 0;
+  /// Multistep only: RHS evaluations of a step in steady stepping (0: not declared), and the
+  /// evaluations one start-up (first step, after a topology change or a real change of dt)
+  /// costs beyond that. The multistep tests and the energy audit hold the stepper to both.
+  int steady_rhs_per_step = 0;
+  int startup_extra_rhs = 0;
   int order_for(bool position_forces_only) const noexcept {
     return position_forces_only && conservative_order > 0 ? conservative_order : order;
   }

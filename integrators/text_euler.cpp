@@ -9,7 +9,9 @@ namespace qusi::integrators {
 const StepperTraits& TextEuler::traits() const noexcept {
   // Order 1 overall (Euler forces, AB2 only on Coriolis); symplectic for the elastic part
   // (Ω first, then q with the new Ω); |q| = 1 kept by its own eq 46 renormalisation.
-  static const StepperTraits t{1, true, false, true, true};
+  // Two evaluations a step (the Coriolis group apart); the AB2 start-up is forward Euler on the
+  // Coriolis term, at no extra cost.
+  static const StepperTraits t{1, true, false, true, true, 0, 2, 0};
   return t;
 }
 
