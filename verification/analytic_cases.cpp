@@ -684,7 +684,8 @@ class TraceRecorder final : public integrators::StepObserver {
   TraceRecorder(const AnalyticCase& c, model::WorldDynamics& dyn, CaseRun& run, bool record_trace,
                 bool record_energy)
       : case_(c), dyn_(dyn), run_(run), trace_on_(record_trace), energy_on_(record_energy) {}
-  bool on_step(std::int64_t, double t, const Vector& y, const model::StepReport&) override {
+  bool on_step(std::int64_t, double t, const Vector& y, const model::StepReport& r) override {
+    if (r.topology_changed) ++run_.topology_changes;
     if (error_hook) error_hook(t, y);
     if (trace_on_) {
       trace.t.push_back(t);

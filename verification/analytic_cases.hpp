@@ -95,6 +95,7 @@ struct CaseRun {
   double max_abs_residual_J = 0.0;    ///< max |budget residual|
   double budget_scale_J = 0.0;        ///< the largest budget term, for relative closure
   std::int64_t steps = 0, rhs_evaluations = 0;
+  std::int64_t topology_changes = 0;  ///< accepted steps after which the topology changed
   double wall_s = 0.0;
   bool failed = false;  ///< the run stopped on a fault
   std::string failure;

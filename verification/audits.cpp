@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <iomanip>
 #include <limits>
@@ -42,6 +43,26 @@ double observed_order(const std::vector<double>& errors, const std::vector<doubl
   }
   if (n < 2) return kNaN;
   return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+double rhs_per_step(const CaseRun& r) {
+  return r.steps > 0 ? static_cast<double>(r.rhs_evaluations) / static_cast<double>(r.steps) : kNaN;
+}
+
+// Multistep steppers that declare their evaluation counts: beyond the steady count a run may
+// spend one start-up at the first step, one after each topology change and one on the final
+// step cut to land on t_end; more is history restarted without cause (issue 12: the rounding of
+// t = n dt restarted AB2/AB3 on most steps of a long run). Empty when the count is right.
+std::string multistep_overrun(const integrators::StepperTraits& t, const CaseRun& r) {
+  if (!t.multistep || t.steady_rhs_per_step <= 0 || r.failed) return "";
+  const std::int64_t extra = r.rhs_evaluations - t.steady_rhs_per_step * r.steps;
+  const std::int64_t startups = 2 + r.topology_changes;
+  if (extra >= 0 && extra <= t.startup_extra_rhs * startups) return "";
+  std::ostringstream o;
+  o << r.rhs_evaluations << " RHS evaluations over " << r.steps << " steps at dt " << r.dt_s << ": "
+    << extra << " beyond " << t.steady_rhs_per_step << " per step, allowed "
+    << t.startup_extra_rhs * startups << " (" << startups << " start-ups)";
+  return o.str();
 }
 
 struct Candidate {
@@ -126,6 +147,7 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
           r = std::move(coarser);
         }
       }
+      std::string overrun;  // the first level whose multistep evaluation count is off
       for (int level = 0; level < 4; ++level) {
         integrators::StepperOptions level_options = s.options;
         double dt = dt0 / std::pow(2.0, level);
@@ -142,6 +164,8 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
         }
         row.dts.push_back(dt);
         const CaseRun r = run_at(dt, level_options);
+        row.rhs_per_step.push_back(rhs_per_step(r));
+        if (overrun.empty()) overrun = multistep_overrun(traits, r);
         row.errors.push_back(r.failed ? std::numeric_limits<double>::infinity() : r.error);
         if (r.failed) row.note = "run failed at level " + std::to_string(level) + ": " + r.failure;
       }
@@ -173,6 +197,10 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
         row.pass = row.observed_order >= row.declared_order - 0.2;
       }
       if (!row.note.empty() && row.note.rfind("run failed", 0) == 0) row.pass = false;
+      if (!overrun.empty()) {
+        row.pass = false;
+        row.note = overrun + "; " + row.note;
+      }
       rows.push_back(std::move(row));
     }
   }
@@ -207,6 +235,7 @@ std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
       const double kFloor = c.energy_floor;
       double value[kLevels];
       bool failed = false;
+      std::string overrun;  // the first level whose multistep evaluation count is off
       for (int level = 0; level < kLevels && !failed; ++level) {
         RunSettings rs;
         rs.integrator = std::string(s.name);
@@ -215,6 +244,8 @@ std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
         rs.record_trace = false;
         rs.compute_error = false;
         const CaseRun r = run_analytic(c, rs);
+        row.rhs_per_step.push_back(rhs_per_step(r));
+        if (overrun.empty()) overrun = multistep_overrun(traits, r);
         failed = failed || r.failed;
         value[level] = c.conservative ? r.max_rel_energy_drift
                                       : r.max_abs_residual_J / std::max(r.budget_scale_J, 1e-300);
@@ -250,6 +281,10 @@ std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
              << ", declared " << p;
       }
       if (row.note.empty()) row.note = note.str();
+      if (!overrun.empty()) {
+        row.pass = false;
+        row.note = overrun + "; " + row.note;
+      }
       rows.push_back(std::move(row));
     }
   }
@@ -282,8 +317,10 @@ bool write_convergence(const std::vector<ConvergenceRow>& rows, const std::files
   md << "# Convergence audit\n\nEach case at dt, dt/2, dt/4, dt/8 (adaptive steppers: rtol 1e-4 "
         "... 1e-12), error against the case's exact reference. A smooth case fails when the "
         "observed order is below the declared order − 0.2.\n\n";
-  md << "| case | integrator | declared | observed | pass | dt (or rtol) | error | ratio | note |\n"
-        "|---|---|---|---|---|---|---|---|---|\n";
+  md << "| case | integrator | declared | observed | pass | dt (or rtol) | error | ratio | "
+        "RHS/step "
+        "| note |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const ConvergenceRow& r : rows) {
     all = all && r.pass;
     nlohmann::json e = {
@@ -295,13 +332,16 @@ bool write_convergence(const std::vector<ConvergenceRow>& rows, const std::files
         {"errors", r.errors},
         {"dts", r.dts},
         {"tolerances", r.tolerances},
+        {"rhs_per_step", r.rhs_per_step},
         {"error_unit", r.error_unit},
         {"smooth", r.smooth},
         {"adaptive", r.adaptive},
         {"pass", r.pass},
         {"note", r.note}};
-    for (auto& x : e["errors"]) {
-      if (x.is_number() && !std::isfinite(x.get<double>())) x = nullptr;
+    for (const char* key : {"errors", "rhs_per_step"}) {
+      for (auto& x : e[key]) {
+        if (x.is_number() && !std::isfinite(x.get<double>())) x = nullptr;
+      }
     }
     j.push_back(e);
     for (std::size_t k = 0; k < r.errors.size(); ++k) {
@@ -313,8 +353,9 @@ bool write_convergence(const std::vector<ConvergenceRow>& rows, const std::files
       } else {
         md << "| | | | | | ";
       }
+      const double per_step = k < r.rhs_per_step.size() ? r.rhs_per_step[k] : kNaN;
       md << fmt(abscissa) << " | " << fmt(r.errors[k]) << " " << r.error_unit << " | " << ratio
-         << " | " << (k == 0 ? r.note : "") << " |\n";
+         << " | " << fmt(per_step, 6) << " | " << (k == 0 ? r.note : "") << " |\n";
     }
   }
   write_text(dir / "convergence.json", j.dump(2) + "\n");
@@ -335,10 +376,17 @@ bool write_energy(const std::vector<EnergyRow>& rows, const std::filesystem::pat
         "asymptotic range (10 floors .. 1e-2), halving dt does not reduce the value by 2^(p − "
         "0.2). "
         "Rows marked n/t are reported, not order-tested (see the note).\n\n";
-  md << "| case | integrator | kind | periods | dt (s) | value at dt | limit | pass | note |\n"
-        "|---|---|---|---|---|---|---|---|---|\n";
+  md << "| case | integrator | kind | periods | dt (s) | value at dt | limit | pass | RHS/step "
+        "(dt ... dt/16) | note |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const EnergyRow& r : rows) {
     all = all && r.pass;
+    nlohmann::json per_step = nlohmann::json::array();
+    std::string per_step_md;
+    for (double v : r.rhs_per_step) {
+      per_step.push_back(std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr));
+      per_step_md += (per_step_md.empty() ? "" : " ") + fmt(v, 6);
+    }
     j.push_back(
         {{"case", r.case_name},
          {"integrator", r.integrator},
@@ -348,12 +396,14 @@ bool write_energy(const std::vector<EnergyRow>& rows, const std::filesystem::pat
          {"t_end_s", r.t_end_s},
          {"value", std::isfinite(r.value) ? nlohmann::json(r.value) : nlohmann::json(nullptr)},
          {"limit", std::isfinite(r.limit) ? nlohmann::json(r.limit) : nlohmann::json(nullptr)},
+         {"rhs_per_step", per_step},
          {"pass", r.pass},
          {"note", r.note}});
     md << "| " << r.case_name << " | " << r.integrator << " | "
        << (r.conservative ? "drift" : "budget") << " | " << fmt(r.periods) << " | " << fmt(r.dt_s)
        << " | " << fmt(r.value) << " | " << fmt(r.limit) << " | "
-       << (!r.tested ? "n/t" : (r.pass ? "pass" : "**FAIL**")) << " | " << r.note << " |\n";
+       << (!r.pass ? "**FAIL**" : (!r.tested ? "n/t" : "pass")) << " | " << per_step_md << " | "
+       << r.note << " |\n";
   }
   write_text(dir / "energy.json", j.dump(2) + "\n");
   write_text(dir / "energy.md", md.str());

@@ -9,6 +9,9 @@
 // Energy: conservative cases over at least 50 periods of their slowest oscillation, relative
 // drift of the total energy; dissipative cases, closure of the energy budget; both at dt, dt/2,
 // dt/4, order-tested where the values are in the asymptotic range.
+// Both report the RHS evaluations per step of every run; a multistep stepper that declares its
+// counts (StepperTraits::steady_rhs_per_step, startup_extra_rhs) fails a row whose runs spend
+// more than one start-up at the first step, after each topology change and at the cut last step.
 #pragma once
 
 #include <filesystem>
@@ -22,6 +25,7 @@ struct ConvergenceRow {
   int declared_order = 0;
   double observed_order = 0.0;  ///< NaN when not measurable (every error at the floor)
   std::vector<double> dts, errors, tolerances;
+  std::vector<double> rhs_per_step;  ///< RHS evaluations per accepted step, at each level
   std::string error_unit;
   bool smooth = true;
   bool adaptive = false;
@@ -44,6 +48,7 @@ struct EnergyRow {
   double dt_s = 0.0, t_end_s = 0.0;
   double value = 0.0;  ///< max relative drift (conservative) or relative budget residual
   double limit = 0.0;
+  std::vector<double> rhs_per_step;  ///< RHS evaluations per accepted step, at each level
   bool tested = false;  ///< in the asymptotic range of a smooth case: the order was tested
   bool pass = true;
   std::string note;
