@@ -89,6 +89,7 @@ class Recorder final : public integrators::StepObserver {
            double frame_interval, double energy_interval, double dt, double e0, Progress& progress,
            RunSummary& summary, const cases::ChecksConfig& checks)
       : checks_(checks),
+        cap_time_s_(dyn.world().cap_time_s()),
         dyn_(dyn),
         stepper_(stepper),
         writer_(writer),
@@ -166,8 +167,6 @@ class Recorder final : public integrators::StepObserver {
     return true;
   }
 
-  void set_cap_time(double tau) { cap_time_s_ = tau; }
-
   void record_energy(std::int64_t step, double t, const model::Vector& y) {
     const model::EnergySnapshot e = dyn_.energies(t, y);
     const double residual = (e.total_J() - e0_) - e.inputs_J() + e.losses_J();
@@ -186,8 +185,6 @@ class Recorder final : public integrators::StepObserver {
     return true;
   }
   void set_hook(const StepHook& f) { on_step_ = f; }
-  bool stiffness_warned_ = false, relaxation_warned_ = false;
-  const cases::ChecksConfig& checks_;
   void start_at(double t) {
     next_frame_ = (std::floor(t / frame_interval_ + 1e-9) + 1.0) * frame_interval_;
     next_energy_ = energy_interval_ > 0
@@ -198,7 +195,9 @@ class Recorder final : public integrators::StepObserver {
   double last_t_ = 0.0;
 
  private:
-  double cap_time_s_ = 0.0;
+  const cases::ChecksConfig& checks_;
+  const double cap_time_s_;  ///< τ of eq 21-23 in force, for the friction-relaxation check
+  bool stiffness_warned_ = false, relaxation_warned_ = false;
   model::WorldDynamics& dyn_;
   integrators::Stepper& stepper_;
   model::RunWriter* writer_;
@@ -344,7 +343,6 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
   if (options.budget_tolerance) checks.budget_tolerance = *options.budget_tolerance;
   Recorder rec(dyn, *stepper, writer.get(), config.output.interval_s,
                config.output.energy_interval_s, dt, e0, progress, summary, checks);
-  rec.set_cap_time(world.cap_time_s());
   StepHook hook = options.on_step;
   if (options.check_contacts) {
     hook = [inner = options.on_step](model::WorldDynamics& d, double t, const model::Vector& v) {

@@ -61,7 +61,7 @@ failed=()
 for h in $harnesses; do
   exe="$build/tests/fuzz/fuzz_$h"
   [[ -x "$exe" ]] || { echo "fuzz.sh: no harness fuzz_$h" >&2; exit 2; }
-  work=$(mktemp -d "${TMPDIR:-/tmp}/qusi-fuzz-$h.XXXXXX")
+  work=$(mktemp -d)  # a fresh folder under $TMPDIR (default /tmp) per harness
   if [[ -n "${QUSI_FUZZ_CORPUS_DIR:-}" ]]; then
     corpus="$QUSI_FUZZ_CORPUS_DIR/$h"
     mkdir -p "$corpus"

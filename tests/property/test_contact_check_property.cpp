@@ -13,20 +13,17 @@
 #include <sstream>
 #include <vector>
 
-#include "cases/builders.hpp"
-#include "cases/lattice.hpp"
 #include "core/model/contact_check.hpp"
 #include "core/model/world.hpp"
 #include "core/model/world_dynamics.hpp"
 #include "integrators/driver.hpp"
 #include "integrators/registry.hpp"
+#include "tests/support/breaking_packs.hpp"
 
 namespace qusi::model {
 namespace {
 
-double uniform(double lo, double hi) {
-  return lo + (hi - lo) * *rc::gen::inRange(0, 10001) / 10000.0;
-}
+using testing::uniform;
 
 class CheckEveryStep final : public integrators::StepObserver {
  public:
@@ -59,45 +56,7 @@ class CheckEveryStep final : public integrators::StepObserver {
 };
 
 RC_GTEST_PROP(ContactCheck, NoMissedContactInRandomBreakingPacks, ()) {
-  WorldSpec ws;
-  const double radius = ws.params.planet.radius_m;
-  const double side_m = 1000.0;
-  const double lat_deg = uniform(-70.0, 70.0);
-  if (*rc::gen::arbitrary<bool>()) {
-    const cases::BuilderParams p{
-        {"count", *rc::gen::inRange(2, 7)}, {"side_m", side_m}, {"lat_deg", lat_deg}};
-    ws.elements = make_elements(cases::build_elements("hexagon-row", p, radius), radius);
-  } else {
-    cases::HexLatticeSpec l;
-    l.rows = *rc::gen::inRange(2, 5);
-    l.cols = *rc::gen::inRange(2, 5);
-    l.side_m = side_m;
-    l.centre_lat_deg = lat_deg;
-    l.perturbation = uniform(0.0, 0.15);
-    l.seed = *rc::gen::inRange(1, 1000);
-    ws.elements = make_elements(cases::hex_lattice(l), radius);
-  }
-  const int n = static_cast<int>(ws.elements.size());
-  // Strengths up to 50 times below the defaults (σ_c = 2 MPa, σ_t = −0.5 MPa): against speeds
-  // of 0.5 m/s (a bond strain of ~1e-3, a stress of ~1 MPa) bonds break within the run, the
-  // tensile ones weaker so that tension, compression and shear all occur.
-  contact::Strength& st = ws.params.bond.strength;
-  st.compressive_Pa = uniform(1e5, 2e6);
-  st.tensile_Pa = -uniform(1e4, 1e5);
-  st.friction_coefficient = uniform(0.1, 1.0);
-  st.failure_rate_per_s = uniform(0.5, 20.0);
-  st.mode = *rc::gen::arbitrary<bool>() ? contact::DurabilityMode::abrupt
-                                        : contact::DurabilityMode::gradual;
-  ws.params.coriolis = *rc::gen::arbitrary<bool>();
-  ws.motion.assign(n, Motion::free);
-  if (*rc::gen::inRange(0, 3) == 0) ws.motion[0] = Motion::fixed;
-  for (int e = 0; e < n; ++e) {
-    if (ws.motion[e] == Motion::fixed) continue;
-    const Vec2 v(uniform(-0.5, 0.5), uniform(-0.5, 0.5));
-    // Spins up to 5e-4 rad/s move a 1 km element's corners at up to 0.5 m/s too.
-    ws.elements[e].omega0_rad_s =
-        omega_from_velocity(ws.elements[e].attitude0, v, uniform(-5e-4, 5e-4), radius);
-  }
+  WorldSpec ws = testing::breaking_pack();
   if (*rc::gen::arbitrary<bool>()) {
     FieldConfig wind;
     wind.label = "wind";

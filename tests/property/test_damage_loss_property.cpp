@@ -34,19 +34,16 @@
 #include <utility>
 #include <vector>
 
-#include "cases/builders.hpp"
-#include "cases/lattice.hpp"
 #include "core/model/world.hpp"
 #include "core/model/world_dynamics.hpp"
 #include "integrators/driver.hpp"
 #include "integrators/registry.hpp"
+#include "tests/support/breaking_packs.hpp"
 
 namespace qusi::model {
 namespace {
 
-double uniform(double lo, double hi) {
-  return lo + (hi - lo) * *rc::gen::inRange(0, 10001) / 10000.0;
-}
+using testing::uniform;
 
 // WorldDynamics with an audit around every after_step.
 class AuditedDynamics final : public Dynamics {
@@ -113,36 +110,11 @@ class AuditedDynamics final : public Dynamics {
 };
 
 RC_GTEST_PROP(DamageLoss, NoDiscreteStepBooksMoreThanTheElasticEnergyItReleases, ()) {
-  WorldSpec ws;
-  const double radius = ws.params.planet.radius_m;
-  const double side_m = 1000.0;
-  const double lat_deg = uniform(-70.0, 70.0);
-  if (*rc::gen::arbitrary<bool>()) {
-    const cases::BuilderParams p{
-        {"count", *rc::gen::inRange(2, 7)}, {"side_m", side_m}, {"lat_deg", lat_deg}};
-    ws.elements = make_elements(cases::build_elements("hexagon-row", p, radius), radius);
-  } else {
-    cases::HexLatticeSpec l;
-    l.rows = *rc::gen::inRange(2, 5);
-    l.cols = *rc::gen::inRange(2, 5);
-    l.side_m = side_m;
-    l.centre_lat_deg = lat_deg;
-    l.perturbation = uniform(0.0, 0.15);
-    l.seed = *rc::gen::inRange(1, 1000);
-    ws.elements = make_elements(cases::hex_lattice(l), radius);
-  }
-  const int n = static_cast<int>(ws.elements.size());
-  // Weak strengths as in test_contact_check_property.cpp: against speeds of 0.5 m/s bonds break
-  // in tension, compression and shear within the run, and the collision contacts that replace
-  // them are crushed (eq 36) at σ_c D_c.
-  contact::Strength& st = ws.params.bond.strength;
-  st.compressive_Pa = uniform(1e5, 2e6);
-  st.tensile_Pa = -uniform(1e4, 1e5);
-  st.friction_coefficient = uniform(0.1, 1.0);
-  st.failure_rate_per_s = uniform(0.5, 20.0);
-  st.mode = *rc::gen::arbitrary<bool>() ? contact::DurabilityMode::abrupt
-                                        : contact::DurabilityMode::gradual;
-  st.threshold = *rc::gen::arbitrary<bool>() ? 0.0 : uniform(0.1, 0.6);
+  // The weak random packs of tests/support/breaking_packs.hpp (as in the contact-check property:
+  // bonds break in tension, compression and shear within the run), with random durability
+  // thresholds, transitions and eq 36 crushing of the collision contacts that replace the bonds.
+  WorldSpec ws = testing::breaking_pack();
+  ws.params.bond.strength.threshold = *rc::gen::arbitrary<bool>() ? 0.0 : uniform(0.1, 0.6);
   contact::TransitionParams& tp = ws.params.bond.transition;
   tp.alpha = uniform(0.05, 1.0);
   tp.beta = uniform(0.0, 1.0);
@@ -153,15 +125,6 @@ RC_GTEST_PROP(DamageLoss, NoDiscreteStepBooksMoreThanTheElasticEnergyItReleases,
   ws.params.collision.weakening.gamma = uniform(0.5, 20.0);
   ws.params.collision.weakening.residual_threshold = uniform(0.0, 0.9);
   ws.params.collision.containment = ContainmentPolicy::warn;
-  ws.params.coriolis = *rc::gen::arbitrary<bool>();
-  ws.motion.assign(n, Motion::free);
-  if (*rc::gen::inRange(0, 3) == 0) ws.motion[0] = Motion::fixed;
-  for (int e = 0; e < n; ++e) {
-    if (ws.motion[e] == Motion::fixed) continue;
-    const Vec2 v(uniform(-0.5, 0.5), uniform(-0.5, 0.5));
-    ws.elements[e].omega0_rad_s =
-        omega_from_velocity(ws.elements[e].attitude0, v, uniform(-5e-4, 5e-4), radius);
-  }
   World world(std::move(ws));
   const double dt = 0.2 / std::sqrt(world.max_stiffness_rate2());
   WorldDynamics dyn(world);
