@@ -1,4 +1,5 @@
 #include "integrators/explicit.hpp"
+#include "integrators/stability.hpp"
 
 #include <algorithm>
 
@@ -36,7 +37,18 @@ Eigen::Index velocity_size(const model::StateLayout& l) {
 // ---- forward Euler ----------------------------------------------------------------------------
 
 const StepperTraits& ForwardEuler::traits() const noexcept {
-  static const StepperTraits t{1, false, false, false, false};
+  // Unstable on every undamped oscillation, |1 + i ω dt| > 1.
+  static const StepperTraits t{1,
+                               false,
+                               false,
+                               false,
+                               false,
+                               0,
+                               0,
+                               0,
+                               0,
+                               &stability::forward_euler,
+                               &stability::forward_euler};
   return t;
 }
 
@@ -49,7 +61,23 @@ StepResult ForwardEuler::step(Dynamics& dynamics, Vector& y, double t, double dt
 // ---- symplectic Euler -------------------------------------------------------------------------
 
 const StepperTraits& SymplecticEuler::traits() const noexcept {
-  static const StepperTraits t{1, false, false, true, true};
+  // Symplectic and stable below ω dt = 2 on an elastic oscillation; the kick takes Coriolis at
+  // the old velocity, a forward-Euler rotation. With the exact gyroscopic drift (the default),
+  // the drift is exact for constant body rates and for the free rigid body.
+  static const StepperTraits t{1,
+                               false,
+                               false,
+                               true,
+                               true,
+                               0,
+                               0,
+                               0,
+                               kConstantBodyRates | kFreeRigidBody,
+                               nullptr,
+                               &stability::forward_euler};
+  static const StepperTraits t_explicit{
+      1, false, false, true, true, 0, 0, 0, kConstantBodyRates, nullptr, &stability::forward_euler};
+  if (gyroscopic_ != GyroscopicStep::exact) return t_explicit;
   return t;
 }
 
@@ -71,6 +99,11 @@ AdamsBashforth::AdamsBashforth(int order) : order_(order) {
   // Start-up: order - 1 Runge-Kutta steps of `order` stages each, so (order - 1)^2 evaluations
   // beyond one per step (Heun: 1; Kutta's third-order: 2 x 2).
   traits_ = {order, true, false, false, false, 0, 1, (order - 1) * (order - 1)};
+  // AB2's stability region touches the imaginary axis only at 0 (AB3's holds |ω dt| < 0.72).
+  if (order == 2) {
+    traits_.elastic_energy_growth = &stability::adams_bashforth2;
+    traits_.inertial_energy_growth = &stability::adams_bashforth2;
+  }
 }
 
 StepResult AdamsBashforth::step(Dynamics& dynamics, Vector& y, double t, double dt) {
@@ -174,6 +207,13 @@ const ButcherTableau& builtin_tableau(std::string_view name) {
 ExplicitRungeKutta::ExplicitRungeKutta(ButcherTableau tableau, Mode mode, std::string name)
     : tab_(std::move(tableau)), mode_(mode), name_(std::move(name)) {
   traits_ = {tab_.order, false, false, false, mode == Mode::lie};
+  // RKMK moves q by the exponential of the chart coordinate, exact for constant body rates.
+  if (mode == Mode::lie) traits_.exact_flows = kConstantBodyRates;
+  // Two-stage second order (Heun): |R(i y)|² = 1 + y⁴/4 > 1 for every y.
+  if (tab_.order == 2 && tab_.b.size() == 2) {
+    traits_.elastic_energy_growth = &stability::heun;
+    traits_.inertial_energy_growth = &stability::heun;
+  }
 }
 
 StepResult ExplicitRungeKutta::step(Dynamics& dynamics, Vector& y, double t, double dt) {
@@ -242,7 +282,29 @@ StepResult ExplicitRungeKutta::step_lie(Dynamics& dynamics, Vector& y, double t,
 
 const StepperTraits& LieVerlet::traits() const noexcept {
   // Second order for position-dependent forces, first order in velocity-dependent ones.
-  static const StepperTraits t{1, false, false, true, true, 2};
+  static const StepperTraits t{1,
+                               false,
+                               false,
+                               true,
+                               true,
+                               2,
+                               0,
+                               0,
+                               kConstantBodyRates | kFreeRigidBody,
+                               nullptr,
+                               &stability::two_half_euler};
+  static const StepperTraits t_explicit{1,
+                                        false,
+                                        false,
+                                        true,
+                                        true,
+                                        2,
+                                        0,
+                                        0,
+                                        kConstantBodyRates,
+                                        nullptr,
+                                        &stability::two_half_euler};
+  if (gyroscopic_ != GyroscopicStep::exact) return t_explicit;
   return t;
 }
 

@@ -1,4 +1,5 @@
 #include "integrators/odeint_steppers.hpp"
+#include "integrators/stability.hpp"
 
 #include <boost/numeric/odeint.hpp>
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
@@ -119,7 +120,10 @@ class OdeintVelocityVerlet final : public Stepper {
   std::string_view name() const noexcept override { return "odeint-velocity-verlet"; }
   const StepperTraits& traits() const noexcept override {
     // Second order for position-dependent forces, first order in velocity-dependent ones.
-    static const StepperTraits t{1, false, false, true, false, 2};
+    // Stable below ω dt = 2 on an elastic oscillation; it takes Coriolis at the old velocity,
+    // growing like forward Euler on an inertial one.
+    static const StepperTraits t{
+        1, false, false, true, false, 2, 0, 0, 0, nullptr, &stability::forward_euler};
     return t;
   }
   StepResult step(Dynamics& dynamics, Vector& y, double t, double dt) override {

@@ -4,6 +4,7 @@
 // Steppers declare their traits; tests and audits hold them to the claims (STYLE.md).
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <span>
 #include <string>
@@ -21,6 +22,17 @@ using model::Vector;
 /// strings; each stepper parses the keys it knows and refuses any other.
 using StepperOptions = std::map<std::string, std::string>;
 
+/// Flows a stepper integrates exactly (to rounding), as bits of StepperTraits::exact_flows. The
+/// convergence audit holds a stepper that declares one to the round-off floor at every step length
+/// on the cases of that flow, instead of fitting an order there.
+enum ExactFlow : std::uint32_t {
+  /// Ω constant (no torque, the paper's eq 37 without the gyroscopic term): the drift moves q by
+  /// the exponential map of Ω dt, which is exact for constant body rates.
+  kConstantBodyRates = 1u << 0,
+  /// The torque-free rigid body (the gyroscopic group alone): the drift is its exact flow.
+  kFreeRigidBody = 1u << 1,
+};
+
 struct StepperTraits {
   int order = 1;                       ///< classical order of convergence (global error ~ dt^order)
   bool multistep = false;              ///< keeps history across steps (needs a start-up and resets)
@@ -35,6 +47,15 @@ struct StepperTraits {
   /// costs beyond that. The multistep tests and the energy audit hold the stepper to both.
   int steady_rhs_per_step = 0;
   int startup_extra_rhs = 0;
+  std::uint32_t exact_flows = 0;  ///< bits of ExactFlow
+  /// Growth per step of the energy of an undamped oscillation, |R(i y)|² with y = ω dt (R the
+  /// step's amplification, integrators/stability.hpp), for the kinds on which the stepper is
+  /// unstable at every dt: an elastic oscillation (position forces: the bond modes) and an
+  /// inertial one (Coriolis rotating the velocity, which some kicks take explicitly). Null where
+  /// the stepper is stable below a step limit. The energy audit accepts a blow-up only where
+  /// these predict it.
+  double (*elastic_energy_growth)(double y) = nullptr;
+  double (*inertial_energy_growth)(double y) = nullptr;
   int order_for(bool position_forces_only) const noexcept {
     return position_forces_only && conservative_order > 0 ? conservative_order : order;
   }

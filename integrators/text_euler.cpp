@@ -1,4 +1,5 @@
 #include "integrators/text_euler.hpp"
+#include "integrators/stability.hpp"
 
 #include <stdexcept>
 
@@ -11,8 +12,14 @@ const StepperTraits& TextEuler::traits() const noexcept {
   // (Ω first, then q with the new Ω); |q| = 1 kept by its own eq 46 renormalisation.
   // Two evaluations a step (the Coriolis group apart); the AB2 start-up is forward Euler on the
   // Coriolis term, at no extra cost.
-  static const StepperTraits t{1, true, false, true, true, 0, 2, 0};
-  return t;
+  // Stable below ω dt = 2 on an elastic oscillation; Coriolis by AB2 grows as AB2 does. Its
+  // drift (eq 45-46, normalise(q + dt/2 q∘Ω)) is not the exponential map, so it is exact only for
+  // the free rigid body, through the exact gyroscopic drift.
+  static const StepperTraits t{
+      1, true, false, true, true, 0, 2, 0, kFreeRigidBody, nullptr, &stability::adams_bashforth2};
+  static const StepperTraits t_explicit{
+      1, true, false, true, true, 0, 2, 0, 0, nullptr, &stability::adams_bashforth2};
+  return gyroscopic_ == GyroscopicStep::exact ? t : t_explicit;
 }
 
 StepResult TextEuler::step(Dynamics& dynamics, Vector& y, double t, double dt) {

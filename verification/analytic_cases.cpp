@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <stdexcept>
 
 #include "cases/case_library.hpp"
@@ -622,61 +623,295 @@ double inertial_period(const cases::CaseConfig& c) {
   return 2.0 * geom::kPi / (2.0 * c.params.planet.rotation_rate_rad_s * std::sin(lat));
 }
 
-// Error floors: vertex or centroid positions are absolute positions on a sphere of radius R,
-// resolved to R ε = 1.4e-9 m per quaternion operation: their rounding accumulates per step
-// (1.5e-10 m per step of free drift and of drag with Coriolis, 2e-10 m per inertial step,
-// measured as the plateaus of the convergence sweeps), on top of 1e-8 m; the straight drag
-// case's point-mass reference itself plateaus at 1e-6 m; the bonded-pair references are linear, the
-// model's bond law is not: its geometric nonlinearity is (amplitude/size) ~ 1e-6 of the 1-2 cm
-// amplitudes (1e-8 m for the normal mode, 3e-8 m for the scissor mode's corner displacement).
+// Why cases leave an audit, or declare a non-smooth order (docs/verification.md "Audits").
+constexpr std::string_view kGreatCircleExclusion =
+    "every stepper moves an element by the exponential map of its body rates, which integrates "
+    "a spin-free drift exactly: the case cannot tell steppers apart (its checks hold each stepper "
+    "to the round-off floor in ctest)";
+constexpr std::string_view kConstantRatesEnergyExclusion =
+    "Ω is constant by the equations (no torque, no gyroscopic term): the kinetic energy is "
+    "invariant for every stepper by construction";
+constexpr std::string_view kFrictionStopExclusion =
+    "its stepping error lies below the rounding of absolute positions at every stable step: all "
+    "13 fixed-step steppers end within 1.6e-5 m (of a 6.4 m slide) of a lie-rk4 run at dt/128 "
+    "from dt 0.05 s to dt/16, which is that run's own accumulated rounding (1.5e-10 m per step); "
+    "the energy audit tests its budget";
+constexpr std::string_view kDragTableExclusion =
+    "the drag cases' errors change sign between dt 200 s and 50 s for several ERK tables "
+    "(FEHLBERG_6_4_5: 14, 4.8, 1.5, 2.8 per level where order 5 gives 4), so a three-level slope "
+    "there measures the cancellation, not the order; the tables are order-tested on the nine "
+    "other smooth cases, the product's steppers on these too";
+constexpr std::string_view kContactOnsetReason =
+    "the contact force grows from zero with the overlap, so the acceleration is continuous at "
+    "touch and its rate jumps: a step across the touch has a local error O(dt^2) in the velocity "
+    "whatever the stepper's order, and the outgoing velocities converge at order min(p, 2) "
+    "(without locating the event); each level is the largest error over four step lengths within "
+    "4 % of dt, which samples where in the step the touch falls";
+constexpr std::string_view kFrictionStopReason =
+    "the undamped normal bounce against the coast opens and closes the contact, each touch a "
+    "kink as in a collision: order min(p, 2); the friction law is the smooth regularised one "
+    "with tau fixed at 0.2 s (the case's cap_time_s), so it adds no kink of its own";
+
+// Error floors (measured as the plateaus of the convergence sweeps): the bonded-pair floors are
+// those of their linear references (3e-8 m normal, 2e-8 m damped, 1e-8 m for the scissor
+// mode's corner displacement). drag-terminal is measured against the model's own solution (the
+// point-mass reference differs from the rigid polygon by 1e-6 m): its floor is rounding, 1e-8 m
+// plus 2.5e-11 m per step (measured plateaus 1.6e-8 m at 750 steps, 3e-8 m at 1900), and 2e-9 m
+// at a few hundred steps (the ARK548 table's plateau). Vertex or centroid positions are absolute
+// positions on a sphere of radius R, resolved to R ε = 1.4e-9 m per quaternion operation: their
+// rounding accumulates per step (1.5e-10 m per step of free drift and of drag with Coriolis, 2e-10
+// m per inertial step, measured as the plateaus of the convergence sweeps), on top of 1e-8 m; the
+// straight drag case's point-mass reference itself plateaus at 1e-6 m; the bonded-pair references
+// are linear, the model's bond law is not: its geometric nonlinearity is (amplitude/size) ~ 1e-6 of
+// the 1-2 cm amplitudes (1e-8 m for the normal mode, 3e-8 m for the scissor mode's corner
+// displacement).
 constexpr std::array kCases = {
-    AnalyticCase{"verify-drift-great-circle", "free drift without spin on a great circle", true,
-                 true, true, true, "m", 1e-8, 1.5e-10, 1e-12, &no_period, &drift_measure,
-                 &drift_reference, &drift_probe, &drift_checks},
+    AnalyticCase{"verify-drift-great-circle",
+                 "free drift without spin on a great circle",
+                 true,
+                 true,
+                 true,
+                 true,
+                 "m",
+                 1e-8,
+                 1.5e-10,
+                 1e-12,
+                 &no_period,
+                 &drift_measure,
+                 &drift_reference,
+                 &drift_probe,
+                 &drift_checks,
+                 Oscillation::none,
+                 integrators::kConstantBodyRates | integrators::kFreeRigidBody,
+                 0,
+                 {},
+                 false,
+                 1.0 / 128.0,
+                 0.0,
+                 {},
+                 {},
+                 1.0,
+                 {},
+                 kGreatCircleExclusion,
+                 kConstantRatesEnergyExclusion},
     AnalyticCase{"verify-drift-spin-rigid", "spinning free drift, rigid equations (symmetric top)",
                  true, false, true, true, "m", 1e-8, 1.5e-10, 1e-12, &no_period, &drift_measure,
-                 &drift_reference, &drift_probe, &drift_checks},
-    AnalyticCase{"verify-drift-spin-paper", "spinning free drift, eq 37 (constant body rates)",
-                 true, false, true, true, "m", 1e-8, 1.5e-10, 1e-12, &no_period, &drift_measure,
-                 &drift_reference, &drift_probe, &drift_checks},
+                 &drift_reference, &drift_probe, &drift_checks, Oscillation::none,
+                 integrators::kFreeRigidBody},
+    AnalyticCase{"verify-drift-spin-paper",
+                 "spinning free drift, eq 37 (constant body rates)",
+                 true,
+                 false,
+                 true,
+                 true,
+                 "m",
+                 1e-8,
+                 1.5e-10,
+                 1e-12,
+                 &no_period,
+                 &drift_measure,
+                 &drift_reference,
+                 &drift_probe,
+                 &drift_checks,
+                 Oscillation::none,
+                 integrators::kConstantBodyRates,
+                 0,
+                 {},
+                 false,
+                 1.0 / 128.0,
+                 0.0,
+                 {},
+                 {},
+                 1.0,
+                 {},
+                 {},
+                 kConstantRatesEnergyExclusion},
     AnalyticCase{"verify-drift-spin-day",
                  "a day of spinning free drift at 70 N, text-euler (exact gyroscopic drift)", true,
                  false, true, true, "m", 1e-8, 1.5e-10, 1e-12, &no_period, &drift_measure,
-                 &drift_reference, &spin_day_probe, &spin_day_checks},
+                 &drift_reference, &spin_day_probe, &spin_day_checks, Oscillation::none,
+                 integrators::kFreeRigidBody},
     AnalyticCase{"verify-inertial-75n", "inertial oscillation at 75 N", true, false, true, false,
                  "m", 1e-8, 2e-10, 1e-12, &inertial_period, &centroid_measure,
-                 &point_mass_reference, &velocity_probe, &inertial_checks},
+                 &point_mass_reference, &velocity_probe, &inertial_checks, Oscillation::inertial},
     AnalyticCase{"verify-inertial-30n", "inertial oscillation at 30 N, full metric", true, false,
                  true, false, "m", 1e-8, 2e-10, 1e-12, &inertial_period, &centroid_measure,
-                 &point_mass_reference, &velocity_probe, &inertial_checks},
-    AnalyticCase{"verify-drag-terminal", "drift to terminal velocity under wind and ocean drag",
-                 true, false, false, false, "m", 1e-6, 0.0, 1e-12, &no_period, &centroid_measure,
-                 &point_mass_reference, &velocity_probe, &drag_checks},
-    AnalyticCase{"verify-drag-terminal-coriolis", "drift to terminal velocity with Coriolis", true,
-                 false, false, false, "m", 1e-8, 1.5e-10, 1e-12, &no_period, &centroid_measure,
-                 &point_mass_reference, &velocity_probe, &drag_checks},
+                 &point_mass_reference, &velocity_probe, &inertial_checks, Oscillation::inertial},
+    AnalyticCase{"verify-drag-terminal",
+                 "drift to terminal velocity under wind and ocean drag",
+                 true,
+                 false,
+                 false,
+                 false,
+                 "m",
+                 1e-8,
+                 2.5e-11,
+                 1e-12,
+                 &no_period,
+                 &centroid_measure,
+                 &point_mass_reference,
+                 &velocity_probe,
+                 &drag_checks,
+                 Oscillation::none,
+                 0,
+                 0,
+                 {},
+                 true,
+                 0.5,
+                 2e-9,
+                 "arkode-erk",
+                 "ARKODE_FEHLBERG_13_7_8",
+                 1.0,
+                 kDragTableExclusion},
+    AnalyticCase{"verify-drag-terminal-coriolis",
+                 "drift to terminal velocity with Coriolis",
+                 true,
+                 false,
+                 false,
+                 false,
+                 "m",
+                 1e-8,
+                 1.5e-10,
+                 1e-12,
+                 &no_period,
+                 &centroid_measure,
+                 &point_mass_reference,
+                 &velocity_probe,
+                 &drag_checks,
+                 Oscillation::none,
+                 0,
+                 0,
+                 {},
+                 false,
+                 1.0 / 128.0,
+                 0.0,
+                 {},
+                 {},
+                 1.0,
+                 kDragTableExclusion},
     AnalyticCase{"verify-bond-oscillation", "normal oscillation of a bonded pair", true, true, true,
-                 true, "m", 1e-8, 0.0, 3e-8, &bond_period, &separation_measure, &bond_reference,
-                 &separation_probe, &bond_checks},
+                 true, "m", 3e-8, 0.0, 3e-8, &bond_period, &separation_measure, &bond_reference,
+                 &separation_probe, &bond_checks, Oscillation::elastic},
     AnalyticCase{"verify-bond-damped", "damped normal oscillation of a bonded pair", true, false,
-                 false, true, "m", 1e-8, 0.0, 3e-8, &bond_period, &separation_measure,
-                 &bond_reference, &separation_probe, &bond_checks},
-    AnalyticCase{"verify-bond-scissor", "rotational (scissor) mode of a bonded pair", true, true,
-                 true, true, "m", 3e-8, 0.0, 3e-8, &scissor_period, &scissor_measure,
-                 &scissor_reference, &scissor_probe, &scissor_checks},
+                 false, true, "m", 2e-8, 0.0, 3e-8, &bond_period, &separation_measure,
+                 &bond_reference, &separation_probe, &bond_checks, Oscillation::elastic},
+    AnalyticCase{"verify-bond-scissor",
+                 "rotational (scissor) mode of a bonded pair",
+                 true,
+                 true,
+                 true,
+                 true,
+                 "m",
+                 1e-8,
+                 0.0,
+                 3e-8,
+                 &scissor_period,
+                 &scissor_measure,
+                 &scissor_reference,
+                 &scissor_probe,
+                 &scissor_checks,
+                 Oscillation::elastic,
+                 0,
+                 0,
+                 {},
+                 false,
+                 1.0 / 128.0,
+                 0.0,
+                 {},
+                 {},
+                 4.0},
     AnalyticCase{"verify-bond-scissor-corner-springs",
-                 "scissor mode with the corner-spring bond law", true, true, true, true, "m", 3e-8,
-                 0.0, 3e-8, &scissor_period, &scissor_measure, &scissor_reference, &scissor_probe,
-                 &scissor_checks},
-    AnalyticCase{"verify-collision-head-on", "head-on elastic collision", false, true, true, false,
-                 "m/s", 1e-9, 0.0, 3e-8, &no_period, &velocities_measure, &swapped_reference,
-                 &collision_probe, &head_on_checks},
-    AnalyticCase{"verify-collision-oblique", "oblique frictionless collision", false, true, true,
-                 false, "relative", 1e-10, 0.0, 3e-8, &no_period, &invariants_measure,
-                 &zero_reference, &oblique_probe, &oblique_checks},
-    AnalyticCase{"verify-friction-stop", "Coulomb sliding to rest against a coast element", false,
-                 false, false, false, "m", 1e-6, 0.0, 3e-8, &no_period, &friction_measure,
-                 &friction_reference, &friction_probe, &friction_checks},
+                 "scissor mode with the corner-spring bond law",
+                 true,
+                 true,
+                 true,
+                 true,
+                 "m",
+                 1e-8,
+                 0.0,
+                 3e-8,
+                 &scissor_period,
+                 &scissor_measure,
+                 &scissor_reference,
+                 &scissor_probe,
+                 &scissor_checks,
+                 Oscillation::elastic,
+                 0,
+                 0,
+                 {},
+                 false,
+                 1.0 / 128.0,
+                 0.0,
+                 {},
+                 {},
+                 4.0},
+    AnalyticCase{"verify-collision-head-on",
+                 "head-on elastic collision",
+                 false,
+                 true,
+                 true,
+                 false,
+                 "m/s",
+                 1e-9,
+                 0.0,
+                 3e-8,
+                 &no_period,
+                 &velocities_measure,
+                 &swapped_reference,
+                 &collision_probe,
+                 &head_on_checks,
+                 Oscillation::none,
+                 0,
+                 2,
+                 kContactOnsetReason,
+                 true},
+    AnalyticCase{"verify-collision-oblique",
+                 "oblique frictionless collision",
+                 false,
+                 true,
+                 true,
+                 false,
+                 "relative",
+                 1e-10,
+                 0.0,
+                 3e-8,
+                 &no_period,
+                 &invariants_measure,
+                 &zero_reference,
+                 &oblique_probe,
+                 &oblique_checks,
+                 Oscillation::none,
+                 0,
+                 2,
+                 kContactOnsetReason,
+                 true},
+    AnalyticCase{"verify-friction-stop",
+                 "Coulomb sliding to rest against a coast element",
+                 false,
+                 false,
+                 false,
+                 false,
+                 "m",
+                 1e-6,
+                 0.0,
+                 3e-8,
+                 &no_period,
+                 &friction_measure,
+                 &friction_reference,
+                 &friction_probe,
+                 &friction_checks,
+                 Oscillation::none,
+                 0,
+                 2,
+                 kFrictionStopReason,
+                 true,
+                 1.0 / 128.0,
+                 0.0,
+                 {},
+                 {},
+                 1.0,
+                 {},
+                 kFrictionStopExclusion},
 };
 
 class TraceRecorder final : public integrators::StepObserver {
@@ -691,7 +926,14 @@ class TraceRecorder final : public integrators::StepObserver {
       trace.t.push_back(t);
       trace.values.push_back(case_.probe(dyn_.world(), t, y));
     }
-    if (energy_on_) sample_energy(t, y);
+    if (energy_on_) {
+      sample_energy(t, y);
+      const std::vector<double>& cps = checkpoints;
+      while (run_.drift_at_checkpoints.size() < cps.size() &&
+             t >= cps[run_.drift_at_checkpoints.size()] * (1.0 - 1e-12)) {
+        run_.drift_at_checkpoints.push_back(run_.max_rel_energy_drift);
+      }
+    }
     return true;
   }
   void sample_energy(double t, const Vector& y) {
@@ -707,6 +949,7 @@ class TraceRecorder final : public integrators::StepObserver {
   }
   Trace trace;
   std::function<void(double, const Vector&)> error_hook;
+  std::vector<double> checkpoints;  ///< RunSettings::drift_checkpoints_s
 
  private:
   const AnalyticCase& case_;
@@ -766,6 +1009,7 @@ CaseRun run_analytic(const AnalyticCase& c, const RunSettings& settings) {
   const Vector y0 = y;
   run.energy0 = dyn.energies(0.0, y);
   TraceRecorder rec(c, dyn, run, settings.record_trace, settings.record_energy);
+  rec.checkpoints = settings.drift_checkpoints_s;
   double sup_error = 0.0;
   if (settings.compute_error && c.sup_norm) {
     rec.error_hook = [&](double t, const Vector& yt) {
@@ -787,6 +1031,9 @@ CaseRun run_analytic(const AnalyticCase& c, const RunSettings& settings) {
     run.failure = e.what();
   }
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  // A run that stopped early never reached its later checkpoints: their drift is unbounded.
+  run.drift_at_checkpoints.resize(settings.drift_checkpoints_s.size(),
+                                  std::numeric_limits<double>::infinity());
   if (settings.compute_error) {
     run.observed = c.measure(world, run.t_end_s, y);
     run.expected = settings.expected.empty() ? c.reference(*config, world, y0, run.t_end_s)

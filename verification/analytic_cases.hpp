@@ -31,6 +31,8 @@ struct Trace {
   std::vector<std::vector<double>> values;
 };
 
+enum class Oscillation : std::uint8_t { none, elastic, inertial };
+
 struct AnalyticCase {
   std::string_view name;  ///< the case file's [case] name
   std::string_view summary;
@@ -65,6 +67,47 @@ struct AnalyticCase {
   /// Physical checks on a run at the case's own dt.
   std::vector<Check> (*checks)(const cases::CaseConfig& config, const model::World& world,
                                const Trace& trace);
+  /// The oscillation whose rate 2π/period_s sets the stability of a step: an elastic one (a
+  /// position force: the bond modes) or an inertial one (the velocity rotated by Coriolis).
+  /// The energy audit predicts a blow-up from a stepper's declared growth on that kind.
+  Oscillation oscillation = Oscillation::none;
+  /// Bits of integrators::ExactFlow: the class of flow the case is, if a stepper may integrate
+  /// it exactly (a stepper declaring the bit is then held to the floor at every step length).
+  std::uint32_t exact_flow = 0;
+  /// Non-smooth cases: the order every stepper of at least that order must reach, and why.
+  int nonsmooth_order = 0;
+  std::string_view nonsmooth_reason = {};
+  /// The convergence audit measures errors against the model's own solution at a fine step
+  /// (lie-rk4 at dt/128) instead of the closed-form reference, which leaves out part of the
+  /// model: the O((d/R)²) sphere-to-plane terms of a collision (3e-7 m/s in the head-on swap),
+  /// friction-stop's normal bounce and creep, the rigid polygon's drag against the point mass
+  /// (1e-6 m in drag-terminal). The case's checks still hold the run to the
+  /// closed form.
+  bool model_reference = false;
+  /// The fine step of that reference run, as a fraction of the case's dt: 1/128 for the
+  /// non-smooth cases (eight times below the finest level, at order 2), 1/2 for drag-terminal
+  /// with the order-8 Fehlberg table (its error there is below 1e-9 m over 240 steps; lie-rk4
+  /// fine enough, at dt/16, accumulates 2e-7 m of rounding over its 1920 steps).
+  double model_reference_dt_fraction = 1.0 / 128.0;
+  /// The error floor against that solution (0: error_floor): rounding alone, without the closed
+  /// form's own limit.
+  double model_error_floor = 0.0;
+  /// The reference run's stepper ("": lie-rk4) and its ERK table (arkode-erk only).
+  std::string_view model_reference_integrator = {};
+  std::string_view model_reference_table = {};
+  /// The convergence audit's run length as a multiple of the case's: cases whose error grows
+  /// with time (a phase error) against a floor that does not, so that high orders get a window
+  /// between the pre-asymptotic range and the floor.
+  double convergence_length_factor = 1.0;
+  /// Non-empty: the ERK-table sweep of the convergence audit leaves the case out, for this
+  /// reason (the product's steppers are still audited on it).
+  std::string_view table_exclusion = {};
+  /// Non-empty: the case is left out of that audit, for this reason (docs/verification.md).
+  std::string_view convergence_exclusion = {};
+  std::string_view energy_exclusion = {};
+  /// Conservative with position forces only and smooth: a separable Hamiltonian system in
+  /// (q, Ω), on which a symplectic stepper must keep the energy error bounded.
+  bool hamiltonian() const noexcept { return conservative && position_forces_only && smooth; }
 };
 
 std::span<const AnalyticCase> analytic_cases() noexcept;
@@ -82,6 +125,8 @@ struct RunSettings {
   std::vector<double> expected;
   /// false: skip the observable and its reference (energy audits need neither).
   bool compute_error = true;
+  /// Times (s, ascending) at which to record the running maximum of the energy drift.
+  std::vector<double> drift_checkpoints_s;
 };
 
 struct CaseRun {
@@ -91,6 +136,8 @@ struct CaseRun {
   double error = 0.0;  ///< max |observed − expected|, in the case's error unit
   std::vector<Check> checks;
   model::EnergySnapshot energy0, energy1;
+  /// max |E − E0| / E0 up to each of RunSettings::drift_checkpoints_s (conservative cases).
+  std::vector<double> drift_at_checkpoints;
   double max_rel_energy_drift = 0.0;  ///< max |E(t) − E0| / E0 (conservative cases)
   double max_abs_residual_J = 0.0;    ///< max |budget residual|
   double budget_scale_J = 0.0;        ///< the largest budget term, for relative closure
