@@ -6,6 +6,16 @@ std::string_view gyroscopic_step_name(GyroscopicStep g) noexcept {
   return g == GyroscopicStep::exact ? "exact" : "explicit";
 }
 
+int half_kick(Dynamics& dynamics, GyroscopicStep g, Vector& y, double t, double dt) {
+  const model::StateLayout l = dynamics.layout();
+  Vector f;
+  dynamics.rhs(t, y, f, kick_groups(dynamics, g, model::kAllGroups & ~model::kKinematics));
+  const int v0 = l.omega_offset();
+  const int nv = l.size() - v0;
+  y.segment(v0, nv) += 0.5 * dt * f.segment(v0, nv);
+  return 1;
+}
+
 void drift(const Dynamics& dynamics, GyroscopicStep g, Vector& y, double dt,
            geom::Retraction retraction) {
   const model::StateLayout l = dynamics.layout();

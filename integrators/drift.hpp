@@ -34,6 +34,11 @@ inline std::uint32_t kick_groups(const Dynamics& dynamics, GyroscopicStep g, std
   return exact_drift(dynamics, g) ? groups & ~model::kGyroscopic : groups;
 }
 
+/// The synchronising half kick of the kick-then-drift steppers (text-euler, symplectic-euler;
+/// docs/integrators.md "Synchronised energy"): the velocity block of y (Ω and the energy channels)
+/// += dt/2 · f(t, y) over the kick's force groups, every group by forward Euler. One evaluation.
+int half_kick(Dynamics& dynamics, GyroscopicStep g, Vector& y, double t, double dt);
+
 /// Advance every body's (q, Ω) over dt with no forces: the exact free flow when the drift carries
 /// the gyroscopic group, else q at constant Ω by `retraction` (Ω unchanged).
 void drift(const Dynamics& dynamics, GyroscopicStep g, Vector& y, double dt,

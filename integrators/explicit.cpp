@@ -49,7 +49,9 @@ StepResult ForwardEuler::step(Dynamics& dynamics, Vector& y, double t, double dt
 // ---- symplectic Euler -------------------------------------------------------------------------
 
 const StepperTraits& SymplecticEuler::traits() const noexcept {
-  static const StepperTraits t{1, false, false, true, true};
+  // Kick then drift, as text-euler: the post-step Ω belongs to the half step (synchronise).
+  static const StepperTraits t{
+      .order = 1, .symplectic = true, .keeps_unit_quaternion = true, .staggered_velocity = true};
   return t;
 }
 

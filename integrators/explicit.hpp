@@ -32,7 +32,8 @@ class ForwardEuler final : public Stepper {
 
 /// Ω (and the channels) first with the forces at (q_n, Ω_n), then q_{n+1} = q_n ∘ exp(h Ω_{n+1});
 /// with the exact gyroscopic step (drift.hpp) the kick leaves out −Ω × JΩ and the drift is the
-/// exact torque-free flow of (q, Ω).
+/// exact torque-free flow of (q, Ω). Its velocities lag half a step: synchronise() is the half
+/// kick that maps a post-step state to Störmer-Verlet's whole-step state (as text-euler's).
 class SymplecticEuler final : public Stepper {
  public:
   explicit SymplecticEuler(GyroscopicStep gyroscopic = GyroscopicStep::exact)
@@ -40,6 +41,9 @@ class SymplecticEuler final : public Stepper {
   std::string_view name() const noexcept override { return "symplectic-euler"; }
   const StepperTraits& traits() const noexcept override;
   StepResult step(Dynamics& dynamics, Vector& y, double t, double dt) override;
+  int synchronise(Dynamics& dynamics, Vector& y, double t, double dt) const override {
+    return half_kick(dynamics, gyroscopic_, y, t, dt);
+  }
   StepperOptions options() const override {
     return {{"gyroscopic", std::string(gyroscopic_step_name(gyroscopic_))}};
   }
@@ -110,7 +114,9 @@ class ExplicitRungeKutta final : public Stepper {
 /// gyroscopic term is carried by the drift, the exact torque-free flow (drift.hpp, default), or
 /// with gyroscopic = "explicit" enters the kicks like drag (first order). Two evaluations per
 /// step: the last one is not reused as the next step's first, because after_step may change the
-/// right-hand side (damage) without a topology change.
+/// right-hand side (damage) without a topology change. Kick-drift-kick ends each step with the
+/// velocities (and the channels, kicked with the powers at both ends) at t_{n+1}: already
+/// synchronised, so it keeps the default synchronise().
 class LieVerlet final : public Stepper {
  public:
   explicit LieVerlet(GyroscopicStep gyroscopic = GyroscopicStep::exact) : gyroscopic_(gyroscopic) {}

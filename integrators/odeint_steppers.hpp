@@ -10,7 +10,9 @@
 //    acceleration with the old velocity, so it is second order for position-dependent forces and
 //    first order in velocity-dependent ones (drag, damping, gyroscopic, and the centripetal
 //    ½ v ∘ Ω term, which is O(|Ω|²) and tiny for drifting floes). The energy channels are
-//    integrated by the trapezoidal rule with the powers of the two evaluations.
+//    integrated by the trapezoidal rule with the powers of the two evaluations. Kick-drift-kick
+//    in effect (x_{n+1} = x_n + h v_n + h²/2 a_n, v_{n+1} = v_n + h/2 (a_n + a_{n+1})): the
+//    velocities and channels it leaves are those of t_{n+1}, already synchronised.
 #pragma once
 
 #include <memory>

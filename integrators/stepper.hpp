@@ -35,6 +35,10 @@ struct StepperTraits {
   /// costs beyond that. The multistep tests and the energy audit hold the stepper to both.
   int steady_rhs_per_step = 0;
   int startup_extra_rhs = 0;
+  /// Leapfrog type: after a step the velocity block (Ω and the energy channels) belongs to the
+  /// half step before the positions, and Stepper::synchronise maps the state to whole steps
+  /// for energy output (docs/integrators.md "Synchronised energy").
+  bool staggered_velocity = false;
   int order_for(bool position_forces_only) const noexcept {
     return position_forces_only && conservative_order > 0 ? conservative_order : order;
   }
@@ -52,6 +56,17 @@ class Stepper {
   virtual const StepperTraits& traits() const noexcept = 0;
   /// Advance y from t by one step of at most dt (exactly dt unless adaptive).
   virtual StepResult step(Dynamics& dynamics, Vector& y, double t, double dt) = 0;
+  /// Map y, a state of the run at time t (after a step, or the initial state), to the state whose
+  /// velocity block belongs to time t as its positions do; dt is the run's step (the lag is half
+  /// of it, and a cut last step keeps the lag: docs/integrators.md). Returns the RHS evaluations
+  /// spent. For energy output only: the caller passes a copy, the run goes on from the state as
+  /// stepped. A pure function of (y, t, dt) and the stepper's options (no history is read or
+  /// written), so sampling energy never changes a run or its restart. Steppers without
+  /// traits().staggered_velocity leave y unchanged at no cost.
+  virtual int synchronise(Dynamics& /*dynamics*/, Vector& /*y*/, double /*t*/,
+                          double /*dt*/) const {
+    return 0;
+  }
   /// Forget multistep history (start-up again on the next step).
   virtual void reset() {}
   /// Internal state needed for a bitwise restart (history, step-size proposal), and its restore.

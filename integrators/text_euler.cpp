@@ -10,9 +10,34 @@ const StepperTraits& TextEuler::traits() const noexcept {
   // Order 1 overall (Euler forces, AB2 only on Coriolis); symplectic for the elastic part
   // (Ω first, then q with the new Ω); |q| = 1 kept by its own eq 46 renormalisation.
   // Two evaluations a step (the Coriolis group apart); the AB2 start-up is forward Euler on the
-  // Coriolis term, at no extra cost.
-  static const StepperTraits t{1, true, false, true, true, 0, 2, 0};
+  // Coriolis term, at no extra cost. Its velocities lag half a step (synchronise below).
+  static const StepperTraits t{.order = 1,
+                               .multistep = true,
+                               .symplectic = true,
+                               .keeps_unit_quaternion = true,
+                               .steady_rhs_per_step = 2,
+                               .startup_extra_rhs = 0,
+                               .staggered_velocity = true};
   return t;
+}
+
+// Write the step as K_h then D_h (kick Ω and the channels with the forces at q^n, then drift q
+// with the new Ω). With K_{h/2} a half kick at fixed q, the Störmer-Verlet step is
+// S = K_{h/2} D_h K_{h/2} = K_{h/2} (D_h K_h) K_{h/2}⁻¹: text-euler is Verlet seen through the
+// change of variables u = K_{h/2}(y). So its states (q^{n+1}, Ω^n) map to Verlet's whole-step
+// states, q^{n+1} with Ω_sync = Ω^n + h/2 Ω̇(t_{n+1}, q^{n+1}, Ω^n), by one half kick, and the
+// channels with them (a_sync = a + h/2 · power): the energy of that state is the Verlet energy,
+// which stays within O(h²) of its start on a conservative problem, where the raw (q^{n+1}, Ω^n)
+// swings by O(h) (docs/integrators.md "Synchronised energy"). It is also the mean of Ω^n and
+// the next step's Ω^{n+1}, without taking that step. Exact for position forces; the
+// velocity-dependent groups (drag, damping, Coriolis) are taken at Ω^n rather than Ω(t_{n+1})
+// and Coriolis by forward Euler rather than the next kick's AB2 (3/2 C^{n+1} − 1/2 C^n): both
+// O(h²) in Ω_sync, so the map stays second-order consistent, and it needs no history.
+// The lag is the run's h/2 even after a step of another length h' (the cut last step): with
+// y_n = K_{−λ} u_n, the step D_{h'} K_{h'} y_n = D_{h'} K_{h'−λ} u_n leaves Ω behind Verlet's
+// u_{n+1} by λ Ω̇ + O(h h'), so the half kick is always the run's h/2, which the caller passes.
+int TextEuler::synchronise(Dynamics& dynamics, Vector& y, double t, double dt) const {
+  return half_kick(dynamics, gyroscopic_, y, t, dt);
 }
 
 StepResult TextEuler::step(Dynamics& dynamics, Vector& y, double t, double dt) {

@@ -5,6 +5,8 @@
 // With the rigid formulation and gyroscopic = "exact" (default) the gyroscopic term leaves the
 // Euler forces and the q update becomes the exact torque-free flow of (q, Ω) (drift.hpp);
 // "explicit" is eq 44-46 literally, with −Ω × JΩ among the forward-Euler forces.
+// After a step the state holds (q^{n+1}, Ω^n): Ω^n, kicked at q^n and used to drift to q^{n+1},
+// is the velocity of the half step n + ½, and synchronise() moves it to t_{n+1}.
 #pragma once
 
 #include "integrators/drift.hpp"
@@ -18,6 +20,7 @@ class TextEuler final : public Stepper {
   std::string_view name() const noexcept override { return "text-euler"; }
   const StepperTraits& traits() const noexcept override;
   StepResult step(Dynamics& dynamics, Vector& y, double t, double dt) override;
+  int synchronise(Dynamics& dynamics, Vector& y, double t, double dt) const override;
   void reset() override { has_history_ = false; }
   std::vector<double> save_state() const override;
   void restore_state(std::span<const double> state) override;
