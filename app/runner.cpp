@@ -82,6 +82,23 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
+// An energy row's energies: at the stepper's synchronised state (Stepper::synchronise: Ω moved to
+// the time of q for the leapfrog-type steppers, the state itself for the others), and the total
+// of y as stepped. dt is the run's step (its half is the lag synchronise removes; a cut last step
+// leaves the lag as it was). The run goes on from y: the synchronised state is a copy.
+struct RowEnergies {
+  model::EnergySnapshot sync;
+  double total_raw_J = 0.0;
+};
+RowEnergies row_energies(model::WorldDynamics& dyn, const integrators::Stepper& stepper, double t,
+                         const model::Vector& y, double dt) {
+  const model::EnergySnapshot raw = dyn.energies(t, y);
+  if (!stepper.traits().staggered_velocity) return {raw, raw.total_J()};
+  model::Vector ys = y;
+  stepper.synchronise(dyn, ys, t, dt);
+  return {dyn.energies(t, ys), raw.total_J()};
+}
+
 // Saves frames and energy rows at their intervals; stops on SIGINT.
 class Recorder final : public integrators::StepObserver {
  public:
@@ -168,11 +185,12 @@ class Recorder final : public integrators::StepObserver {
   }
 
   void record_energy(std::int64_t step, double t, const model::Vector& y) {
-    const model::EnergySnapshot e = dyn_.energies(t, y);
+    const RowEnergies r = row_energies(dyn_, stepper_, t, y, dt_);
+    const model::EnergySnapshot& e = r.sync;
     const double residual = (e.total_J() - e0_) - e.inputs_J() + e.losses_J();
     summary_.max_abs_residual_J = std::max(summary_.max_abs_residual_J, std::abs(residual));
     summary_.final = e;
-    if (writer_) writer_->write_energy(step, t, e, residual);
+    if (writer_) writer_->write_energy(step, t, e, residual, r.total_raw_J);
     last_energy_step_ = step;
   }
 
@@ -319,12 +337,19 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
     t0 = r.t_s;
     step0 = r.step;
     const model::EnergySeries es = model::read_energy(*options.restart);
+    if (es.format_version < 4) {
+      // Its total_J rows, E(0) among them, are of the state as stepped, not synchronised.
+      throw InputError(options.restart->string() + ": written in format_version " +
+                       std::to_string(es.format_version) +
+                       ", whose energy rows are not synchronised (format 4); run the case "
+                       "again to restart from it");
+    }
     if (es.rows.empty()) throw InputError(options.restart->string() + ": no energy rows");
     e0 = es.rows.front()[4];  // total_J at t = 0
     if (options.write_output) writer = std::make_unique<model::RunWriter>(*options.restart, r);
     summary.output = *options.restart;
   } else {
-    e0 = dyn.energies(0.0, y).total_J();
+    e0 = row_energies(dyn, *stepper, 0.0, y, dt).sync.total_J();
     if (options.write_output) {
       if (config.output.file.empty()) config.output.file = config.name + ".h5";
       writer = std::make_unique<model::RunWriter>(
@@ -334,7 +359,7 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
       summary.output = config.output.file;
     }
   }
-  summary.initial = dyn.energies(t0, y);
+  summary.initial = row_energies(dyn, *stepper, t0, y, dt).sync;
 
   Progress progress(options.progress, t0, config.time.t_end_s);
   progress.set_first(step0);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <map>
 
@@ -22,7 +23,10 @@ constexpr const char* kFormat = "qusi-run";
 // record of each frame, and fixed-length string attributes.
 // 3: a ninth energy channel, control_damping_loss, and control_work renamed
 // control_traction_work (it now holds the traction's work; before, the damping's).
-constexpr std::int64_t kFormatVersion = 3;
+// 4: the energy rows are evaluated at the stepper's synchronised state (Ω at the time of q;
+// Stepper::synchronise), and energy/total_raw_J keeps the total of the state as stepped, which
+// is what total_J held before for every stepper.
+constexpr std::int64_t kFormatVersion = 4;
 // Energy channels of formats 1 and 2.
 constexpr int kChannelCountV2 = 8;
 
@@ -64,9 +68,9 @@ const std::vector<Block>& blocks() {
   return b;
 }
 constexpr const char* kEnergySeries[] = {
-    "energy/step",          "energy/t_s",        "energy/kinetic_J", "energy/bond_J",
-    "energy/collision_J",   "energy/total_J",    "energy/inputs_J",  "energy/losses_J",
-    "energy/damage_loss_J", "energy/residual_J", "energy/channels_J"};
+    "energy/step",          "energy/t_s",        "energy/kinetic_J",   "energy/bond_J",
+    "energy/collision_J",   "energy/total_J",    "energy/inputs_J",    "energy/losses_J",
+    "energy/damage_loss_J", "energy/residual_J", "energy/total_raw_J", "energy/channels_J"};
 constexpr const char* kEventSeries[] = {"events/t_s", "events/pair", "events/mode",
                                         "events/became_collision"};
 
@@ -357,7 +361,7 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
   f.create_extensible("restart/events", DType::i64, {}, fo);
   f.create_extensible("energy/step", DType::i64, {}, ro);
   for (const char* name : {"t_s", "kinetic_J", "bond_J", "collision_J", "total_J", "inputs_J",
-                           "losses_J", "damage_loss_J", "residual_J"}) {
+                           "losses_J", "damage_loss_J", "residual_J", "total_raw_J"}) {
     f.create_extensible(std::string("energy/") + name, DType::f64, {}, ro);
   }
   f.create_extensible("energy/channels_J", DType::f64, {static_cast<std::size_t>(kChannelCount)},
@@ -400,8 +404,9 @@ RunWriter::RunWriter(const std::filesystem::path& path, const RestartPoint& r)
   try {
     h5::File f = h5::File::open_read_write(tmp, true);
     const std::int64_t version = format_version_of(f);
-    if (version < 3) {
-      // Format 1 has no commit record to cut back to; format 2 has one energy channel less.
+    if (version < 4) {
+      // Format 1 has no commit record to cut back to; format 2 has one energy channel less;
+      // format 3's energy rows are unsynchronised and have no total_raw_J to append to.
       throw InputError(path.string() + ": written in format_version " + std::to_string(version) +
                        ", which cannot be appended to; run the case again to restart from it");
     }
@@ -573,12 +578,13 @@ void RunWriter::write_frame_data(std::int64_t step, double t, const Vector& y,
 }
 
 void RunWriter::write_energy(std::int64_t step, double t, const EnergySnapshot& e,
-                             double residual_J) {
-  writing(impl_->path, impl_->broken, [&] { write_energy_data(step, t, e, residual_J); });
+                             double residual_J, double total_raw_J) {
+  writing(impl_->path, impl_->broken,
+          [&] { write_energy_data(step, t, e, residual_J, total_raw_J); });
 }
 
 void RunWriter::write_energy_data(std::int64_t step, double t, const EnergySnapshot& e,
-                                  double residual_J) {
+                                  double residual_J, double total_raw_J) {
   Impl& m = *impl_;
   const auto one = [&](const char* name, double v) {
     m.ds(std::string("energy/") + name).append(std::span<const double>(&v, 1));
@@ -593,6 +599,7 @@ void RunWriter::write_energy_data(std::int64_t step, double t, const EnergySnaps
   one("losses_J", e.losses_J());
   one("damage_loss_J", e.damage_loss_J);
   one("residual_J", residual_J);
+  one("total_raw_J", total_raw_J);
   m.ds("energy/channels_J").append(std::span<const double>(e.channels_J));
 }
 
@@ -780,19 +787,24 @@ EnergySeries read_energy(const std::filesystem::path& path) {
   const h5::File f = h5::File::open_read_only(path);
   const std::int64_t version = format_version_of(f);
   EnergySeries s;
+  s.format_version = version;
   const char* names[] = {"t_s",      "kinetic_J", "bond_J",        "collision_J", "total_J",
-                         "inputs_J", "losses_J",  "damage_loss_J", "residual_J"};
+                         "inputs_J", "losses_J",  "damage_loss_J", "residual_J",  "total_raw_J"};
+  // Formats 1-3 have no total_raw_J: their total_J was the total of the state as stepped, which
+  // is what total_raw_J holds, so it is read for both.
+  const std::size_t stored_names = version >= 4 ? std::size(names) : std::size(names) - 1;
   // Rows are appended column by column, so a run that was killed may hold one row more in some
   // columns than in others: the table has the rows every column holds.
   const int stored = version >= 3 ? kChannelCount : kChannelCountV2;
   require_inner_shape(f, "energy/channels_J", {static_cast<std::size_t>(stored)});
   std::size_t rows = f.open_dataset("energy/channels_J").rows();
-  for (const char* n : names) {
-    rows = std::min(rows, f.open_dataset(std::string("energy/") + n).rows());
+  for (std::size_t k = 0; k < stored_names; ++k) {
+    rows = std::min(rows, f.open_dataset(std::string("energy/") + names[k]).rows());
   }
   std::vector<std::vector<double>> cols;
-  for (const char* n : names) {
-    s.columns.push_back(n);
+  for (std::size_t k = 0; k < std::size(names); ++k) {
+    s.columns.push_back(names[k]);
+    const char* n = k < stored_names ? names[k] : "total_J";
     cols.push_back(f.open_dataset(std::string("energy/") + n).read_rows<double>(0, rows).values);
   }
   const auto ch = f.open_dataset("energy/channels_J").read_rows<double>(0, rows).values;

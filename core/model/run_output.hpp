@@ -8,7 +8,8 @@
 //                   and the full ODE state y (for restart)
 //   /contacts       one row per contact per frame, frame_start[f] the first row of frame f
 //   /restart        per frame: bonds, collision memory, stepper state, damage loss
-//   /energy         the energy budget series (kinetic, bond, collision, channels, residual)
+//   /energy         the energy budget series (kinetic, bond, collision, channels, residual) at
+//                   the stepper's synchronised state, and the total of the raw state
 //   /events         bond failures
 //
 // Crash consistency: the file is written in HDF5's SWMR mode, whose ordered metadata flushes keep
@@ -73,8 +74,10 @@ class RunWriter {
 
   void write_frame(std::int64_t step, double t, const Vector& y, WorldDynamics& dynamics,
                    std::span<const double> stepper_state, FrameKind kind = FrameKind::scheduled);
-  /// Energy-budget row: residual = (E − E0) − inputs + losses.
-  void write_energy(std::int64_t step, double t, const EnergySnapshot& e, double residual_J);
+  /// Energy-budget row: e at the synchronised state (Stepper::synchronise), residual = (E − E0)
+  /// − inputs + losses of it, and total_raw_J the total of the state as stepped.
+  void write_energy(std::int64_t step, double t, const EnergySnapshot& e, double residual_J,
+                    double total_raw_J);
   /// Append failure events logged since the last call.
   void write_events(const World& world);
   void flush();
@@ -86,7 +89,8 @@ class RunWriter {
   void create_layout(const RunMetadata& meta, const World& world, int deflate_level);
   void write_frame_data(std::int64_t step, double t, const Vector& y, WorldDynamics& dynamics,
                         std::span<const double> stepper_state, FrameKind kind);
-  void write_energy_data(std::int64_t step, double t, const EnergySnapshot& e, double residual_J);
+  void write_energy_data(std::int64_t step, double t, const EnergySnapshot& e, double residual_J,
+                         double total_raw_J);
   void write_events_data(const World& world);
 
   struct Impl;
@@ -101,8 +105,12 @@ class RunWriter {
 /// durabilities; a file that fails a check is an InputError naming the dataset.
 RestartPoint read_restart(const std::filesystem::path& file, std::int64_t frame = -1);
 
-/// The energy series of an output file as written: column names and rows.
+/// The energy series of an output file as written: column names and rows. The columns are
+/// t_s, kinetic_J, bond_J, collision_J, total_J, inputs_J, losses_J, damage_loss_J, residual_J,
+/// total_raw_J and the channels, whatever the file's format (older formats: total_raw_J is
+/// their total_J, the only total they hold).
 struct EnergySeries {
+  std::int64_t format_version = 0;  ///< of the file read
   std::vector<std::string> columns;
   std::vector<std::vector<double>> rows;
 };

@@ -74,6 +74,7 @@ const std::array kLayout = {
     Entry{"energy/losses_J", DType::f64, {R, 0}, false},
     Entry{"energy/damage_loss_J", DType::f64, {R, 0}, false},
     Entry{"energy/residual_J", DType::f64, {R, 0}, false},
+    Entry{"energy/total_raw_J", DType::f64, {R, 0}, false},
     Entry{"energy/channels_J", DType::f64, {R, model::kChannelCount}, false},
 };
 
@@ -167,7 +168,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (in.ConsumeIntegralInRange<int>(0, 19) != 0) {
       f.write_attribute("format", in.PickValueInArray(kFormats));
     }
-    f.write_attribute("format_version", std::int64_t{in.ConsumeIntegralInRange<int>(0, 3)});
+    f.write_attribute("format_version", std::int64_t{in.ConsumeIntegralInRange<int>(0, 4)});
     for (const Entry& e : kLayout) write_entry(f, in, e, c);
     f.close();
   });
