@@ -681,24 +681,46 @@ constexpr std::array kCases = {
 
 class TraceRecorder final : public integrators::StepObserver {
  public:
-  TraceRecorder(const AnalyticCase& c, model::WorldDynamics& dyn, CaseRun& run, bool record_trace,
-                bool record_energy)
-      : case_(c), dyn_(dyn), run_(run), trace_on_(record_trace), energy_on_(record_energy) {}
-  bool on_step(std::int64_t, double t, const Vector& y, const model::StepReport& r) override {
+  // dt: the run's step, whose half is the lag Stepper::synchronise removes.
+  TraceRecorder(const AnalyticCase& c, model::WorldDynamics& dyn,
+                const integrators::Stepper& stepper, CaseRun& run, bool record_trace,
+                bool record_energy, double dt)
+      : case_(c),
+        dyn_(dyn),
+        stepper_(stepper),
+        run_(run),
+        trace_on_(record_trace),
+        energy_on_(record_energy),
+        dt_(dt) {}
+  bool on_step(std::int64_t step, double t, const Vector& y, const model::StepReport& r) override {
     if (r.topology_changed) ++run_.topology_changes;
     if (error_hook) error_hook(t, y);
     if (trace_on_) {
       trace.t.push_back(t);
       trace.values.push_back(case_.probe(dyn_.world(), t, y));
     }
-    if (energy_on_) sample_energy(t, y);
+    if (energy_on_) sample_energy(step, t, y);
     return true;
   }
-  void sample_energy(double t, const Vector& y) {
-    const model::EnergySnapshot e = dyn_.energies(t, y);
+  // The energy at the synchronised state (a copy of y, half-kicked for the leapfrog-type
+  // steppers) and, for max_rel_energy_drift_raw, at y itself.
+  void sample_energy(std::int64_t step, double t, const Vector& y) {
+    const model::EnergySnapshot raw = dyn_.energies(t, y);
+    model::EnergySnapshot e = raw;
+    if (stepper_.traits().staggered_velocity) {
+      sync_ = y;
+      stepper_.synchronise(dyn_, sync_, t, dt_);
+      e = dyn_.energies(t, sync_);
+    }
+    if (step == 0) {
+      run_.energy0 = e;
+      raw_e0_ = raw.total_J();
+    }
     const double e0 = run_.energy0.total_J();
     run_.max_rel_energy_drift =
         std::max(run_.max_rel_energy_drift, std::abs(e.total_J() - e0) / std::abs(e0));
+    run_.max_rel_energy_drift_raw = std::max(run_.max_rel_energy_drift_raw,
+                                             std::abs(raw.total_J() - raw_e0_) / std::abs(raw_e0_));
     const double residual = (e.total_J() - e0) - e.inputs_J() + e.losses_J();
     run_.max_abs_residual_J = std::max(run_.max_abs_residual_J, std::abs(residual));
     run_.budget_scale_J = std::max({run_.budget_scale_J, std::abs(e.total_J()), std::abs(e0),
@@ -711,8 +733,12 @@ class TraceRecorder final : public integrators::StepObserver {
  private:
   const AnalyticCase& case_;
   model::WorldDynamics& dyn_;
+  const integrators::Stepper& stepper_;
   CaseRun& run_;
   bool trace_on_, energy_on_;
+  double dt_;            ///< the run's step
+  double raw_e0_ = 0.0;  ///< raw total at t = 0
+  Vector sync_;          ///< scratch: the synchronised copy of the state
 };
 
 }  // namespace
@@ -764,8 +790,8 @@ CaseRun run_analytic(const AnalyticCase& c, const RunSettings& settings) {
                                                                : settings.options);
   Vector y = world.initial_state();
   const Vector y0 = y;
-  run.energy0 = dyn.energies(0.0, y);
-  TraceRecorder rec(c, dyn, run, settings.record_trace, settings.record_energy);
+  run.energy0 = dyn.energies(0.0, y);  // replaced by the synchronised one when energy is sampled
+  TraceRecorder rec(c, dyn, *stepper, run, settings.record_trace, settings.record_energy, run.dt_s);
   double sup_error = 0.0;
   if (settings.compute_error && c.sup_norm) {
     rec.error_hook = [&](double t, const Vector& yt) {

@@ -90,10 +90,14 @@ struct CaseRun {
   std::vector<double> observed, expected;
   double error = 0.0;  ///< max |observed − expected|, in the case's error unit
   std::vector<Check> checks;
+  /// Energies at the stepper's synchronised state (Stepper::synchronise: Ω at the time of q for
+  /// the leapfrog-type steppers, the state itself for the others), at t = 0 and at the end.
   model::EnergySnapshot energy0, energy1;
-  double max_rel_energy_drift = 0.0;  ///< max |E(t) − E0| / E0 (conservative cases)
-  double max_abs_residual_J = 0.0;    ///< max |budget residual|
-  double budget_scale_J = 0.0;        ///< the largest budget term, for relative closure
+  double max_rel_energy_drift = 0.0;  ///< max |E(t) − E0| / E0 (conservative cases), synchronised
+  /// The same of the state as stepped (Ω half a step behind q for the leapfrog-type steppers).
+  double max_rel_energy_drift_raw = 0.0;
+  double max_abs_residual_J = 0.0;  ///< max |budget residual|, synchronised
+  double budget_scale_J = 0.0;      ///< the largest budget term, for relative closure
   std::int64_t steps = 0, rhs_evaluations = 0;
   std::int64_t topology_changes = 0;  ///< accepted steps after which the topology changed
   double wall_s = 0.0;
