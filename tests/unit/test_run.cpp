@@ -3,14 +3,18 @@
 // fault that stops the run with the last good frame saved.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
+#include <string_view>
 
 #include "app/runner.hpp"
 #include "cases/case_config.hpp"
+#include "cases/case_library.hpp"
 #include "core/model/errors.hpp"
 #include "core/model/h5.hpp"
 #include "core/model/run_output.hpp"
@@ -85,8 +89,8 @@ TEST_F(RunTest, RestartFromAFrameIsBitwiseIdentical) {
   cont.restart_frame = 3;
   run_case(config(), cont);
   for (const char* ds :
-       {"frames/t_s", "frames/y", "frames/damage_loss_J", "energy/total_J", "energy/residual_J",
-        "contacts/energy_J", "contacts/durability", "events/t_s"}) {
+       {"frames/t_s", "frames/y", "frames/damage_loss_J", "energy/total_J", "energy/total_raw_J",
+        "energy/residual_J", "contacts/energy_J", "contacts/durability", "events/t_s"}) {
     const auto a = read_all(dir_ / "full.h5", ds);
     const auto b = read_all(dir_ / "part.h5", ds);
     ASSERT_EQ(a.size(), b.size()) << ds;
@@ -97,6 +101,62 @@ TEST_F(RunTest, RestartFromAFrameIsBitwiseIdentical) {
   const auto events = read_all(dir_ / "full.h5", "events/t_s");
   ASSERT_FALSE(events.empty());
   EXPECT_GT(events.back(), 12.0) << "some failures must happen after the restart frame";
+}
+
+// The energy rows hold the stepper's synchronised state (docs/output-format.md, format 4) and the
+// raw total beside it: on the bonded pair with text-euler the raw total swings by 8.2 % of itself,
+// the synchronised one by 1.0 % (verification/test_synchronised_energy.cpp derives it); for a
+// stepper without staggered velocities the two columns are the same numbers. A format 3 file
+// still reads, its total_J as the raw total, and is refused as a restart point.
+TEST_F(RunTest, EnergyRowsAreSynchronisedAndKeepTheRawTotal) {
+  const std::optional<cases::CaseConfig> bond = cases::find_case("verify-bond-oscillation");
+  ASSERT_TRUE(bond);
+  const auto max_rel_drift = [](const std::vector<double>& e) {
+    double m = 0.0;
+    for (double v : e) m = std::max(m, std::abs(v - e.front()) / std::abs(e.front()));
+    return m;
+  };
+  for (const char* integrator : {"text-euler", "lie-rk4"}) {
+    SCOPED_TRACE(integrator);
+    RunOptions o;
+    o.integrator = integrator;
+    o.output = dir_ / (std::string(integrator) + ".h5");
+    run_case(*bond, o);
+    const auto sync = read_all(*o.output, "energy/total_J");
+    const auto raw = read_all(*o.output, "energy/total_raw_J");
+    ASSERT_EQ(sync.size(), raw.size());
+    ASSERT_GT(sync.size(), 100u);
+    if (std::string_view(integrator) == "lie-rk4") {
+      EXPECT_EQ(sync, raw);
+      continue;
+    }
+    // Measured 1.008e-2 and 8.18e-2 (every step is a row).
+    EXPECT_LT(max_rel_drift(sync), 1.1e-2);
+    EXPECT_GT(max_rel_drift(raw), 5e-2);
+    const model::EnergySeries es = model::read_energy(*o.output);
+    EXPECT_EQ(es.format_version, 4);
+    ASSERT_EQ(es.columns.at(4), "total_J");
+    ASSERT_EQ(es.columns.at(9), "total_raw_J");
+    EXPECT_EQ(es.rows.back()[9], raw.back());
+  }
+  // The same file as format 3 wrote it: no total_raw_J, version 3.
+  const fs::path v3 = dir_ / "v3.h5";
+  fs::copy_file(dir_ / "text-euler.h5", v3);
+  const std::string cmd =
+      "/usr/bin/python3 -c \"import h5py, sys; f = h5py.File(sys.argv[1], 'r+'); "
+      "del f['energy/total_raw_J']; f.attrs['format_version'] = 3\" '" +
+      v3.string() + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const model::EnergySeries es = model::read_energy(v3);
+  EXPECT_EQ(es.format_version, 3);
+  ASSERT_EQ(es.columns.at(9), "total_raw_J");
+  for (const auto& row : es.rows) ASSERT_EQ(row[9], row[4]);
+  RunOptions cont;
+  cont.integrator = "text-euler";
+  cont.restart = v3;
+  cont.restart_frame = 1;
+  const std::string msg = qusi::testing::input_error_of([&] { run_case(*bond, cont); });
+  EXPECT_NE(msg.find("format_version 3"), std::string::npos) << msg;
 }
 
 // Corrupt restart data is bad input naming the dataset, never a crash or an exit 1. Each edit
