@@ -38,17 +38,9 @@ Eigen::Index velocity_size(const model::StateLayout& l) {
 
 const StepperTraits& ForwardEuler::traits() const noexcept {
   // Unstable on every undamped oscillation, |1 + i ω dt| > 1.
-  static const StepperTraits t{1,
-                               false,
-                               false,
-                               false,
-                               false,
-                               0,
-                               0,
-                               0,
-                               0,
-                               &stability::forward_euler,
-                               &stability::forward_euler};
+  static const StepperTraits t{.order = 1,
+                               .elastic_energy_growth = &stability::forward_euler,
+                               .inertial_energy_growth = &stability::forward_euler};
   return t;
 }
 
@@ -61,22 +53,22 @@ StepResult ForwardEuler::step(Dynamics& dynamics, Vector& y, double t, double dt
 // ---- symplectic Euler -------------------------------------------------------------------------
 
 const StepperTraits& SymplecticEuler::traits() const noexcept {
+  // Kick then drift, as text-euler: the post-step Ω belongs to the half step (synchronise).
   // Symplectic and stable below ω dt = 2 on an elastic oscillation; the kick takes Coriolis at
   // the old velocity, a forward-Euler rotation. With the exact gyroscopic drift (the default),
   // the drift is exact for constant body rates and for the free rigid body.
-  static const StepperTraits t{1,
-                               false,
-                               false,
-                               true,
-                               true,
-                               0,
-                               0,
-                               0,
-                               kConstantBodyRates | kFreeRigidBody,
-                               nullptr,
-                               &stability::forward_euler};
-  static const StepperTraits t_explicit{
-      1, false, false, true, true, 0, 0, 0, kConstantBodyRates, nullptr, &stability::forward_euler};
+  static const StepperTraits t{.order = 1,
+                               .symplectic = true,
+                               .keeps_unit_quaternion = true,
+                               .staggered_velocity = true,
+                               .exact_flows = kConstantBodyRates | kFreeRigidBody,
+                               .inertial_energy_growth = &stability::forward_euler};
+  static const StepperTraits t_explicit{.order = 1,
+                                        .symplectic = true,
+                                        .keeps_unit_quaternion = true,
+                                        .staggered_velocity = true,
+                                        .exact_flows = kConstantBodyRates,
+                                        .inertial_energy_growth = &stability::forward_euler};
   if (gyroscopic_ != GyroscopicStep::exact) return t_explicit;
   return t;
 }
@@ -281,29 +273,21 @@ StepResult ExplicitRungeKutta::step_lie(Dynamics& dynamics, Vector& y, double t,
 // ---- Lie-group velocity Verlet ----------------------------------------------------------------
 
 const StepperTraits& LieVerlet::traits() const noexcept {
-  // Second order for position-dependent forces, first order in velocity-dependent ones.
-  static const StepperTraits t{1,
-                               false,
-                               false,
-                               true,
-                               true,
-                               2,
-                               0,
-                               0,
-                               kConstantBodyRates | kFreeRigidBody,
-                               nullptr,
-                               &stability::two_half_euler};
-  static const StepperTraits t_explicit{1,
-                                        false,
-                                        false,
-                                        true,
-                                        true,
-                                        2,
-                                        0,
-                                        0,
-                                        kConstantBodyRates,
-                                        nullptr,
-                                        &stability::two_half_euler};
+  // Second order for position-dependent forces, first order in velocity-dependent ones. Kick,
+  // drift, kick: already synchronised. Stable below ω dt = 2 on an elastic oscillation; its two
+  // half kicks take Coriolis at the old velocity, each a forward-Euler rotation.
+  static const StepperTraits t{.order = 1,
+                               .symplectic = true,
+                               .keeps_unit_quaternion = true,
+                               .conservative_order = 2,
+                               .exact_flows = kConstantBodyRates | kFreeRigidBody,
+                               .inertial_energy_growth = &stability::two_half_euler};
+  static const StepperTraits t_explicit{.order = 1,
+                                        .symplectic = true,
+                                        .keeps_unit_quaternion = true,
+                                        .conservative_order = 2,
+                                        .exact_flows = kConstantBodyRates,
+                                        .inertial_energy_growth = &stability::two_half_euler};
   if (gyroscopic_ != GyroscopicStep::exact) return t_explicit;
   return t;
 }

@@ -122,8 +122,10 @@ class OdeintVelocityVerlet final : public Stepper {
     // Second order for position-dependent forces, first order in velocity-dependent ones.
     // Stable below ω dt = 2 on an elastic oscillation; it takes Coriolis at the old velocity,
     // growing like forward Euler on an inertial one.
-    static const StepperTraits t{
-        1, false, false, true, false, 2, 0, 0, 0, nullptr, &stability::forward_euler};
+    static const StepperTraits t{.order = 1,
+                                 .symplectic = true,
+                                 .conservative_order = 2,
+                                 .inertial_energy_growth = &stability::forward_euler};
     return t;
   }
   StepResult step(Dynamics& dynamics, Vector& y, double t, double dt) override {
