@@ -5,13 +5,13 @@
 //
 // One ARKODE step per Stepper::step. after_step may renormalise y and change the right-hand side
 // (damage, contacts), so every step starts ARKODE afresh at the (t, y) the driver passes in:
-// ERKStepReset / ARKStepReset, not ReInit, because Reset keeps ARKODE's step-size state (the
-// adaptive mode continues from its last proposal) while restarting the solution. The
-// price is one right-hand-side evaluation per step against ARKODE's continuous stepping, whose
-// stored f(t_n, y_n) would be stale. (In SUNDIALS 6.4.1 the restart is also what keeps tables
-// with c_s = 1 that are not FSAL at their order: see arkode_steppers.cpp.) Each call is one
-// ARK_ONE_STEP evolve: fixed-step modes take exactly dt (checked), the adaptive mode one
-// accepted step bounded by a stop time t + dt.
+// ERKStepReset / ARKStepReset, not ReInit, because Reset keeps ARKODE's options and memory
+// while restarting the solution. The price is one right-hand-side evaluation per step against
+// ARKODE's continuous stepping, whose stored f(t_n, y_n) would be stale. (In SUNDIALS 6.4.1 the
+// restart is also what keeps tables with c_s = 1 that are not FSAL at their order: see
+// arkode_steppers.cpp.) Each call is one ARK_ONE_STEP evolve: fixed-step modes take exactly dt
+// (checked); the adaptive mode one accepted step, attempted first at its saved proposal capped
+// at dt (no stop time: arkode_steppers.cpp says why).
 //
 // The ImEx split of arkode-imex (kArkodeImplicitGroups):
 //   implicit: kDrag | kContactDissipation | kControl: ocean and air drag (eq 3), bond viscosity,

@@ -207,32 +207,26 @@ void free_ark(void* m) {
 struct StepModule {
   const char* name;
   int (*reset)(void*, sunrealtype, N_Vector);
-  int (*set_stop_time)(void*, sunrealtype);
   int (*set_fixed_step)(void*, sunrealtype);
   int (*set_init_step)(void*, sunrealtype);
   int (*set_interpolant_degree)(void*, int);
   int (*evolve)(void*, sunrealtype, N_Vector, sunrealtype*, int);
-  int (*get_current_step)(void*, sunrealtype*);
   char* (*flag_name)(long int);
 };
 
 constexpr StepModule kErkStep{.name = "ERKStep",
                               .reset = &ERKStepReset,
-                              .set_stop_time = &ERKStepSetStopTime,
                               .set_fixed_step = &ERKStepSetFixedStep,
                               .set_init_step = &ERKStepSetInitStep,
                               .set_interpolant_degree = &ERKStepSetInterpolantDegree,
                               .evolve = &ERKStepEvolve,
-                              .get_current_step = &ERKStepGetCurrentStep,
                               .flag_name = &ERKStepGetReturnFlagName};
 constexpr StepModule kArkStep{.name = "ARKStep",
                               .reset = &ARKStepReset,
-                              .set_stop_time = &ARKStepSetStopTime,
                               .set_fixed_step = &ARKStepSetFixedStep,
                               .set_init_step = &ARKStepSetInitStep,
                               .set_interpolant_degree = &ARKStepSetInterpolantDegree,
                               .evolve = &ARKStepEvolve,
-                              .get_current_step = &ARKStepGetCurrentStep,
                               .flag_name = &ARKStepGetReturnFlagName};
 
 std::string flag_name(const StepModule& m, int flag) {
@@ -341,6 +335,9 @@ class ArkodeStepper final : public Stepper {
 
  private:
   void ensure_memory(const model::StateLayout& layout, double t);
+  // Copy y to ARKODE and restart it at t (adaptive mode: attempting h_init first), take one step
+  // and return the time reached. Throws as step() does; dt is the driver's, for messages.
+  double one_step(const Vector& y, double t, double h_init, double t_out, double dt);
   void check(int flag, const char* call) const;
   [[noreturn]] void step_failed(int flag, double t, double dt) const;
 
@@ -444,9 +441,9 @@ void ArkodeStepper::ensure_memory(const model::StateLayout& layout, double t) {
       check(ERKStepSVtolerances(mem, config_.rtol, atol_nv_.get()), "ERKStepSVtolerances");
     }
   }
-  // ARKODE's dense output is only ever evaluated within rounding of the end of a step (when an
-  // adaptive step is cut to the stop time), where a linear interpolant is exact to rounding; a
-  // higher degree would cost right-hand-side evaluations at every step.
+  // ARKODE's dense output is never evaluated (no stop time, ARK_ONE_STEP returns the step's own
+  // solution), and SUNDIALS 6.4.1 cannot switch it off; the lowest degree keeps any upkeep of it
+  // free of right-hand-side evaluations.
   check(module_.set_interpolant_degree(mem, 1), "SetInterpolantDegree");
   if (config_.mode == Mode::erk_adaptive) {
     // The first step of an ARKODE memory may grow 10^4-fold; every step here is such a first
@@ -456,6 +453,45 @@ void ArkodeStepper::ensure_memory(const model::StateLayout& layout, double t) {
   }
   layout_ = layout;
   ready_ = true;
+}
+
+double ArkodeStepper::one_step(const Vector& y, double t, double h_init, double t_out, double dt) {
+  void* mem = memory_.get();
+  Eigen::Map<Vector>(N_VGetArrayPointer(y_nv_.get()), y.size()) = y;
+  // Restart at the driver's (t, y): after_step may have renormalised y or changed the
+  // right-hand side. Reset makes ARKODE evaluate f(t, y) afresh for the first stage. This also
+  // keeps SUNDIALS 6.4.1 correct for tables with c_s = 1 that are not FSAL (Heun-Euler,
+  // Sayfy-Aburub, Verner, the ARK*_ERK tables): when stepping on, its ERKStep reuses the last
+  // stage as f(t_{n+1}, y_{n+1}) for them (llnl/sundials issue #311, fixed in 7.0.0), and their
+  // observed order drops to 2-3.
+  check(module_.reset(mem, t, y_nv_.get()), "Reset");
+  if (config_.mode == Mode::erk_adaptive) {
+    // Every adaptive step starts from h_init with the controller history cleared (ARKODE's
+    // SetInitStep clears it; 0 lets ARKODE estimate the step). The step is then a function of
+    // (t, y, h_init) alone, which is what a restart restores; the history would carry error
+    // estimates of a right-hand side that after_step may have changed anyway.
+    check(module_.set_init_step(mem, h_init), "SetInitStep");
+  } else {
+    check(module_.set_fixed_step(mem, h_init), "SetFixedStep");
+  }
+  // No stop time: ARK_ONE_STEP returns ARKODE's own step, which is h_init or (after an
+  // error-test failure) shorter, so the driver's cap holds without one. A stop time would do
+  // harm: after every step that ends short of it, ARKODE 6.4.1 clips its proposal for the next
+  // step to the time left (arkStopTests), and GetCurrentStep returns that remainder. A step of
+  // 35.07 s under a cap of 40 s left a proposal of 4.93 s, the next step was cut again at its own
+  // stop time, and the steps alternated 35.07, 4.93, ... (issue 12). It would also return
+  // ARKODE's dense output at the stop time instead of the step's own solution.
+  sunrealtype t_reached = t;
+  const int flag = module_.evolve(mem, t_out, y_nv_.get(), &t_reached, ARK_ONE_STEP);
+  if (data_.error) {
+    data_.dynamics = nullptr;
+    std::rethrow_exception(std::exchange(data_.error, nullptr));
+  }
+  if (flag < 0) {
+    data_.dynamics = nullptr;
+    step_failed(flag, t, dt);
+  }
+  return t_reached;
 }
 
 StepResult ArkodeStepper::step(Dynamics& dynamics, Vector& y, double t, double dt) {
@@ -474,48 +510,36 @@ StepResult ArkodeStepper::step(Dynamics& dynamics, Vector& y, double t, double d
   data_.evaluations = 0;
   data_.non_finite = false;
   data_.last_message.clear();
-  Eigen::Map<Vector>(N_VGetArrayPointer(y_nv_.get()), y.size()) = y;
 
-  // Restart at the driver's (t, y): after_step may have renormalised y or changed the
-  // right-hand side. Reset keeps the step-size proposal (the adaptive mode goes on from it), and
-  // makes ARKODE evaluate f(t, y) afresh for the first stage. The latter also keeps SUNDIALS 6.4.1
-  // correct for tables with c_s = 1 that are not FSAL (Heun-Euler, Sayfy-Aburub, Verner, the
-  // ARK*_ERK tables): when stepping on, its ERKStep reuses the last stage as f(t_{n+1}, y_{n+1})
-  // for them (llnl/sundials issue #311, fixed in 7.0.0), and their observed order drops to 2-3.
-  check(module_.reset(mem, t, y_nv_.get()), "Reset");
-  const bool fixed = config_.mode != Mode::erk_adaptive;
-  if (fixed) {
-    check(module_.set_fixed_step(mem, dt), "SetFixedStep");
-  } else {
-    // Every adaptive step starts from the proposal with the controller history cleared (ARKODE's
-    // SetInitStep clears it; 0 lets ARKODE estimate the first step). The step is then a
-    // function of (t, y, proposal) alone, which is what a restart restores; the history would
-    // carry error estimates of a right-hand side that after_step may have changed anyway.
-    check(module_.set_init_step(mem, next_step_s_), "SetInitStep");
+  if (config_.mode != Mode::erk_adaptive) {
+    const double t_out = t + dt;
+    const double t_reached = one_step(y, t, dt, t_out, dt);
+    data_.dynamics = nullptr;
+    if (t_reached != t_out) {
+      throw std::runtime_error(config_.stepper_name +
+                               ": ARKODE took a step other than dt in fixed-step mode");
+    }
+    y = Eigen::Map<const Vector>(N_VGetArrayPointer(y_nv_.get()), y.size());
+    return {dt, data_.evaluations};
   }
-  // An adaptive step is bounded by the driver's dt through a stop time. A fixed step needs none:
-  // in ARK_ONE_STEP mode ARKODE returns its own step. (With a stop time ARKODE 6.4.1 returns
-  // its dense output evaluated at t + dt: the same state, at the cost of up to four more
-  // right-hand-side evaluations per step for its default degree-5 Hermite interpolant.)
-  const double t_stop = t + dt;
-  if (!fixed) check(module_.set_stop_time(mem, t_stop), "SetStopTime");
 
-  sunrealtype t_reached = t;
-  const int flag = module_.evolve(mem, t_stop, y_nv_.get(), &t_reached, ARK_ONE_STEP);
+  // The step attempted first: the proposal, capped at dt (0 before the first step: ARKODE
+  // estimates it, within t + dt).
+  const double proposal = next_step_s_;
+  const double h_try = std::min(proposal, dt);
+  const double t_reached = one_step(y, t, h_try, t + (h_try > 0.0 ? h_try : dt), dt);
   data_.dynamics = nullptr;
-  if (data_.error) std::rethrow_exception(std::exchange(data_.error, nullptr));
-  if (flag < 0) step_failed(flag, t, dt);
-  if (fixed && t_reached != t_stop) {
-    throw std::runtime_error(config_.stepper_name + ": ARKODE took a step other than dt in " +
-                             "fixed-step mode (" + flag_name(module_, flag) + ")");
-  }
   y = Eigen::Map<const Vector>(N_VGetArrayPointer(y_nv_.get()), y.size());
-  if (!fixed) {
-    sunrealtype h_next = 0.0;
-    check(module_.get_current_step(mem, &h_next), "GetCurrentStep");
-    next_step_s_ = h_next;
-  }
-  return {fixed ? dt : t_reached - t, data_.evaluations};
+  sunrealtype h_taken = 0.0, h_next = 0.0;
+  check(ERKStepGetLastStep(mem, &h_taken), "ERKStepGetLastStep");
+  check(ERKStepGetCurrentStep(mem, &h_next), "ERKStepGetCurrentStep");
+  // A step cut to dt and accepted as tried says only that the cut step was easy: its proposal
+  // (at most kMaxStepGrowth times the cut step) must not replace a longer one, or the step after
+  // a short final or capped step would restart short. The cut step's proposal wins when it asks
+  // for less than the cut step itself (the solution got harder).
+  const bool cut = h_try < proposal && h_taken == h_try;
+  next_step_s_ = cut && h_next >= h_try ? std::max(h_next, proposal) : h_next;
+  return {t_reached - t, data_.evaluations};
 }
 
 std::unique_ptr<Stepper> make_erk(const StepperOptions& options) {

@@ -24,15 +24,21 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
+#include "cases/case_config.hpp"
 #include "core/geom/types.hpp"
 #include "core/model/dynamics.hpp"
 #include "core/model/errors.hpp"
+#include "core/model/world.hpp"
+#include "core/model/world_dynamics.hpp"
 #include "integrators/arkode.hpp"
 #include "integrators/driver.hpp"
 #include "integrators/registry.hpp"
 #include "tests/support/errors.hpp"
+#include "verification/analytic_cases.hpp"
 
 namespace qusi::integrators {
 namespace {
@@ -493,6 +499,90 @@ TEST(ArkodeErkAdaptive, RestartContinuesWithTheSavedStep) {
   EXPECT_TRUE(fixed->save_state().empty());
   EXPECT_TRUE(make_stepper("arkode-imex")->save_state().empty());
   EXPECT_THROW(fixed->restore_state(std::vector<double>{0.1}), std::invalid_argument);
+}
+
+// ---- adaptive stepping on model cases
+// ------------------------------------------------------------
+
+// The accepted steps of one run of an analytic verification case (its world, its end time) with
+// dt as the driver's maximum step (dt = t_end: no cap, the tolerance alone sets the step).
+struct CaseSteps {
+  std::vector<double> h;  ///< accepted step lengths (s), in order
+  std::int64_t rhs_evaluations = 0;
+  double t_end_s = 0.0;      ///< the case's end time
+  double t_reached_s = 0.0;  ///< where the driver stopped
+};
+
+CaseSteps case_steps(std::string_view case_name, const std::string& integrator,
+                     const StepperOptions& options, double dt_s) {
+  const verification::AnalyticCase* c = verification::find_analytic_case(case_name);
+  if (c == nullptr) throw std::invalid_argument("no analytic case " + std::string(case_name));
+  const cases::CaseConfig config = verification::analytic_config(*c);
+  model::World world(cases::make_world_spec(config));
+  model::WorldDynamics dyn(world);
+  auto stepper = make_stepper(integrator, options);
+  Vector y = world.initial_state();
+  StepRecorder rec;
+  CaseSteps out;
+  out.t_end_s = config.time.t_end_s;
+  const RunResult run =
+      integrate(*stepper, dyn, y, 0.0, out.t_end_s, dt_s > 0.0 ? dt_s : out.t_end_s, &rec);
+  double t_prev = 0.0;
+  for (double t : rec.times) {
+    out.h.push_back(t - t_prev);
+    t_prev = t;
+  }
+  out.rhs_evaluations = run.rhs_evaluations;
+  out.t_reached_s = run.t_s;
+  return out;
+}
+
+std::string describe(const CaseSteps& s) {
+  std::ostringstream o;
+  o.precision(4);
+  o << s.h.size() << " steps, " << s.rhs_evaluations << " RHS evaluations; h =";
+  for (std::size_t i = 0; i < s.h.size(); ++i) {
+    if (i == 12 && s.h.size() > 16) {
+      o << " ...";
+      i = s.h.size() - 4;
+    }
+    o << " " << s.h[i];
+  }
+  return o.str();
+}
+
+// Under a cap that binds (the controller would take longer steps), every step from the first
+// that reaches the cap on is the cap, but the last (cut to land on t_end). Catches a cut step
+// shrinking the next proposal: with ARKODE's stop time at t + dt, the proposal after a step
+// was the time left to the stop time, and the steps alternated (0.2533 s, 0.1467 s under a cap
+// of 0.4 s on bond-oscillation, 231 steps for 113 caps; 28.78 s, 11.22 s under 40 s on
+// drift-great-circle, 207 steps for 100).
+TEST(ArkodeErkAdaptive, BindingCapGivesSteadyStepsAtTheCap) {
+  struct Case {
+    const char* name;
+    double dt_s;  ///< below the 0.55 s and > 1 ks the controller takes uncapped at rtol 1e-8
+  };
+  for (const Case& c :
+       {Case{"verify-bond-oscillation", 0.4}, Case{"verify-drift-great-circle", 40.0}}) {
+    SCOPED_TRACE(c.name);
+    const CaseSteps s =
+        case_steps(c.name, "arkode-erk-adaptive", {{"rtol", "1e-8"}, {"atol", "1e-14"}}, c.dt_s);
+    ASSERT_GE(s.h.size(), 2u);
+    EXPECT_EQ(s.t_reached_s, s.t_end_s);
+    // Step lengths are differences of times t_n, which round at t's last bit (< 1e-12 s here).
+    const double slack = 1e-9 * c.dt_s;
+    std::size_t first_capped = s.h.size();
+    for (std::size_t i = 0; i < s.h.size(); ++i) {
+      EXPECT_LE(s.h[i], c.dt_s + slack) << "step " << i;
+      if (first_capped == s.h.size() && s.h[i] >= c.dt_s - slack) first_capped = i;
+    }
+    // At most a few start-up steps beyond the ceil(t_end/dt) steps of the cap.
+    EXPECT_LE(static_cast<double>(s.h.size()), std::ceil(s.t_end_s / c.dt_s) + 8.0) << describe(s);
+    EXPECT_LT(first_capped, s.h.size()) << "no step reaches the cap: " << describe(s);
+    for (std::size_t i = first_capped; i + 1 < s.h.size(); ++i) {
+      ASSERT_NEAR(s.h[i], c.dt_s, slack) << "step " << i << " of " << describe(s);
+    }
+  }
 }
 
 // ---- error contract ---------------------------------------------------------------------------
