@@ -47,6 +47,13 @@ constexpr int kKrylovDimension = 10;
 // Largest step growth per step in the adaptive mode: ARKODE's default for every step after the
 // first (SUNDIALS 6.4 ERKStepSetMaxGrowth).
 constexpr double kMaxStepGrowth = 20.0;
+// Starting step (see starting_step): the probes' growth bound, ARKODE's own for the first step
+// of a run (SUNDIALS 6.4.1 ERKStepSetMaxFirstGrowth); the most probes; and the growth below which
+// the controller is taken to have settled, ARKODE's bound for keeping a step unchanged
+// (ERKStepSetFixedStepBounds, upper bound 1.5).
+constexpr double kProbeGrowth = 1e4;
+constexpr int kMaxProbes = 10;
+constexpr double kProbeSettled = 1.5;
 
 // Absolute floor of the energy channels (accumulated work, J). Budgets of real cases are large
 // (a pair of 1 km hexagons drifting apart at 1 cm/s holds 1e5 J), so 1 J is below 1e-5 of any
@@ -61,8 +68,9 @@ struct Config {
   std::string explicit_table;  ///< ERK table (the explicit half for arkode-imex)
   std::string implicit_table;  ///< DIRK table (arkode-imex only)
   int order = 0;
-  double rtol = 0.0;  ///< relative tolerance (adaptive error test; Newton test for ImEx)
-  double atol = 0.0;  ///< absolute tolerance of the q (dimensionless) and Ω (rad/s) blocks
+  int embedding_order = 0;  ///< order of the embedded method (adaptive mode), 0 without one
+  double rtol = 0.0;        ///< relative tolerance (adaptive error test; Newton test for ImEx)
+  double atol = 0.0;        ///< absolute tolerance of the q (dimensionless) and Ω (rad/s) blocks
   double atol_energy_J = 0.0;  ///< absolute tolerance of the energy channels (J)
 };
 
@@ -149,6 +157,7 @@ Config erk_config(Mode mode, const StepperOptions& options) {
   }
   c.explicit_table = found->name;
   c.order = found->order;
+  c.embedding_order = found->embedding_order;
   // Defaults: q components are O(1), so rtol = 1e-8 bounds the local position error near
   // 1e-8 R (6 cm on Earth); atol = 1e-14 floors q and Ω (1e-14 rad/s ~ 6e-8 m/s on Earth).
   if (adaptive) parse_tolerances(c, options, 1e-8, 1e-14, kDefaultAtolEnergy_J);
@@ -335,6 +344,14 @@ class ArkodeStepper final : public Stepper {
 
  private:
   void ensure_memory(const model::StateLayout& layout, double t);
+  // The first step to attempt, and whether the last probe already took exactly that step (ARKODE
+  // then holds its result, and reached the time returned).
+  struct Start {
+    double h_s = 0.0;
+    bool taken = false;
+    double t_reached = 0.0;
+  };
+  Start starting_step(Dynamics& dynamics, const Vector& y, double t, double dt);
   // Copy y to ARKODE and restart it at t (adaptive mode: attempting h_init first), take one step
   // and return the time reached. Throws as step() does; dt is the driver's, for messages.
   double one_step(const Vector& y, double t, double h_init, double t_out, double dt);
@@ -448,6 +465,7 @@ void ArkodeStepper::ensure_memory(const model::StateLayout& layout, double t) {
   if (config_.mode == Mode::erk_adaptive) {
     // The first step of an ARKODE memory may grow 10^4-fold; every step here is such a first
     // step after its Reset, and should grow no more than any other (ARKODE's default, 20).
+    // (starting_step raises the first bound for its probes and puts it back.)
     check(ERKStepSetMaxFirstGrowth(mem, kMaxStepGrowth), "ERKStepSetMaxFirstGrowth");
     check(ERKStepSetMaxGrowth(mem, kMaxStepGrowth), "ERKStepSetMaxGrowth");
   }
@@ -494,6 +512,73 @@ double ArkodeStepper::one_step(const Vector& y, double t, double h_init, double 
   return t_reached;
 }
 
+// The first step of the adaptive mode (there is no proposal yet). ARKODE's own estimate
+// (SetInitStep 0) is built for any method order from a second-derivative bound and gave 6.6e-7 s on
+// verify-bond-oscillation, whose later steps are 0.55 s; the controller then needed seven steps
+// growing 20-fold to get there. Instead, in two parts:
+// 1. A guess by Hairer, Nørsett and Wanner's rule (Solving ODEs I, 2nd ed., Sect. II.4,
+//    "Starting step size"; the rule of dopri5.f and SciPy's solve_ivp), in ARKODE's own error
+//    weights w_i = 1/(rtol |y_i| + atol_i) and weighted RMS norm ‖·‖, with one more RHS
+//    evaluation than f(t, y): d0 = ‖y‖, d1 = ‖f(t, y)‖, h0 = 0.01 d0/d1 (the time in which y
+//    changes by 1 % of its weighted size), d2 = ‖f(t + h0, y + h0 f) − f(t, y)‖/h0 (the second
+//    derivative), h1 = (0.01/max(d1, d2))^(1/(p+1)) with p the embedding order, guess =
+//    min(100 h0, h1, dt). (HNW's fallbacks of 1e-6 s when a norm vanishes are replaced by dt: in
+//    this model nothing has a natural scale of a microsecond.) The guess alone is not enough: h1
+//    compares a rate (1/s) with a second derivative (1/s²), so it assumes a time scale of order
+//    1 s: it came out at 0.046 s on bond-oscillation, whose steps are 0.55 s, and at 0.035 s on
+//    drift-great-circle, which the controller crosses in one step of 4000 s.
+// 2. Probes with the method itself: ARKODE takes one step from (t, y) attempting the guess and
+//    proposes the next from that step's embedded error estimate, the controller every later step
+//    uses (growth bounded by kProbeGrowth instead of kMaxStepGrowth). The probe is discarded
+//    and repeated from (t, y) with its proposal until the controller settles (asks for at most
+//    kProbeSettled times the probed step) or the cap dt is reached; the settled proposal is the
+//    first step. When it is the probed step itself (ARKODE keeps a step whose growth would be
+//    below 1.5), that probe is the first step and is kept. A probe costs one step (7 RHS
+//    evaluations for Dormand-Prince); the verification cases take one to eight, so the first
+//    step costs 16 to 58 evaluations, once per run, all counted in the step's. Everything is a
+//    function of (t, y, dt), so a run and its restart agree (a restart starts from the saved
+//    proposal and never probes).
+// A non-finite f at either point leaves the guess to ARKODE (SetInitStep 0); a non-finite f(t, y)
+// then fails the probe as it would fail any step.
+ArkodeStepper::Start ArkodeStepper::starting_step(Dynamics& dynamics, const Vector& y, double t,
+                                                  double dt) {
+  const Eigen::Map<const Vector> atol(N_VGetArrayPointer(atol_nv_.get()), y.size());
+  const Vector w = (config_.rtol * y.cwiseAbs() + atol).cwiseInverse();
+  const auto norm = [&](const Vector& v) {
+    return std::sqrt(v.cwiseProduct(w).squaredNorm() / static_cast<double>(v.size()));
+  };
+  double h = 0.0;  // the guess; 0: ARKODE's own estimate
+  Vector f0, f1;
+  dynamics.rhs(t, y, f0, model::kAllGroups);
+  ++data_.evaluations;
+  if (f0.allFinite()) {
+    const double d0 = norm(y), d1 = norm(f0);
+    const double h0 = d1 > 0.0 && d0 > 0.0 ? std::min(dt, 0.01 * d0 / d1) : dt;
+    dynamics.rhs(t + h0, y + h0 * f0, f1, model::kAllGroups);
+    ++data_.evaluations;
+    const double d12 = std::max(d1, norm(f1 - f0) / h0);
+    const double h1 = d12 > 0.0 ? std::pow(0.01 / d12, 1.0 / (config_.embedding_order + 1.0)) : dt;
+    if (f1.allFinite()) h = std::min({100.0 * h0, h1, dt});
+  }
+
+  void* mem = memory_.get();
+  Start start;
+  check(ERKStepSetMaxFirstGrowth(mem, kProbeGrowth), "ERKStepSetMaxFirstGrowth");
+  for (int probe = 0; probe < kMaxProbes; ++probe) {
+    const double t_reached = one_step(y, t, h, t + (h > 0.0 ? h : dt), dt);
+    sunrealtype h_taken = 0.0, h_next = 0.0;
+    check(ERKStepGetLastStep(mem, &h_taken), "ERKStepGetLastStep");
+    check(ERKStepGetCurrentStep(mem, &h_next), "ERKStepGetCurrentStep");
+    start.h_s = std::min(h_next, dt);
+    start.taken = start.h_s == h_taken && h_taken == h;
+    start.t_reached = t_reached;
+    h = start.h_s;
+    if (h_next <= kProbeSettled * h_taken || h_taken >= dt) break;
+  }
+  check(ERKStepSetMaxFirstGrowth(mem, kMaxStepGrowth), "ERKStepSetMaxFirstGrowth");
+  return start;
+}
+
 StepResult ArkodeStepper::step(Dynamics& dynamics, Vector& y, double t, double dt) {
   if (!std::isfinite(t) || !std::isfinite(dt) || dt <= 0.0) {
     throw std::invalid_argument(config_.stepper_name + ": step needs finite t and dt > 0");
@@ -523,11 +608,19 @@ StepResult ArkodeStepper::step(Dynamics& dynamics, Vector& y, double t, double d
     return {dt, data_.evaluations};
   }
 
-  // The step attempted first: the proposal, capped at dt (0 before the first step: ARKODE
-  // estimates it, within t + dt).
+  // The step attempted first: the proposal, capped at dt; before the first step, the starting
+  // step, which the last probe may already have taken.
+  double t_reached = t;
+  bool taken = false;
+  if (next_step_s_ == 0.0) {
+    const Start start = starting_step(dynamics, y, t, dt);
+    next_step_s_ = start.h_s;
+    taken = start.taken;
+    t_reached = start.t_reached;
+  }
   const double proposal = next_step_s_;
   const double h_try = std::min(proposal, dt);
-  const double t_reached = one_step(y, t, h_try, t + (h_try > 0.0 ? h_try : dt), dt);
+  if (!taken) t_reached = one_step(y, t, h_try, t + h_try, dt);
   data_.dynamics = nullptr;
   y = Eigen::Map<const Vector>(N_VGetArrayPointer(y_nv_.get()), y.size());
   sunrealtype h_taken = 0.0, h_next = 0.0;

@@ -1,5 +1,6 @@
 // SUNDIALS ARKODE steppers (integrators/arkode.hpp): the table lists, observed against declared
-// order for fixed-step ERK and ImEx, the adaptive mode against its tolerance, ImEx stability for
+// order for fixed-step ERK and ImEx, the adaptive mode against its tolerance and its step
+// sequence on verification cases (starting step, capped and uncapped), ImEx stability for
 // stiff damping where ERK blows up, the ImEx split, the error contract (exceptions, non-finite
 // right-hand sides, bad options) and restart state.
 //
@@ -549,6 +550,50 @@ std::string describe(const CaseSteps& s) {
     o << " " << s.h[i];
   }
   return o.str();
+}
+
+// Largest and smallest ratio of consecutive accepted steps, leaving out the last step (cut to
+// land on t_end, so of any length).
+std::pair<double, double> step_ratio_range(const std::vector<double>& h) {
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (std::size_t i = 1; i + 1 < h.size(); ++i) {
+    lo = std::min(lo, h[i] / h[i - 1]);
+    hi = std::max(hi, h[i] / h[i - 1]);
+  }
+  return {lo, hi};
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Two smooth cases with no dt cap (the tolerance alone sets the step), rtol 1e-8, atol 1e-14:
+// (a) consecutive steps differ by at most 3x, and the run takes at most 1.5x the steps of
+//     odeint-dopri5, the same Dormand-Prince 5(4) pair, at the same rtol and atol. (Their error
+//     norms differ: ARKODE's is a weighted RMS with the energy channels at atol_energy_J = 1 J,
+//     odeint's a max norm over all components with atol, relative to |y| + h |y'|; and odeint
+//     keeps no controller state either. Observed 82 against 102 steps on bond-oscillation, 719
+//     against 750 on bond-scissor.) Before the starting step, ARKODE's own estimate began at
+//     6.6e-7 s and 1.6e-10 s and the steps grew 20-fold for seven and eight steps: ratio 20.
+// (b) the first accepted step is at least 1/20 of the median step (observed 1.07 and 1.02
+//     times it; 1.2e-6 and 2e-9 times it with ARKODE's estimate).
+// (A cap that alternated steps is caught by the next test: with no cap it never binds.)
+TEST(ArkodeErkAdaptive, UncappedStepsAreSmoothFromTheFirst) {
+  const StepperOptions tol{{"rtol", "1e-8"}, {"atol", "1e-14"}};
+  for (const char* name : {"verify-bond-oscillation", "verify-bond-scissor"}) {
+    SCOPED_TRACE(name);
+    const CaseSteps s = case_steps(name, "arkode-erk-adaptive", tol, 0.0);
+    const CaseSteps ref = case_steps(name, "odeint-dopri5", tol, 0.0);
+    ASSERT_GE(s.h.size(), 10u) << describe(s);
+    EXPECT_EQ(s.t_reached_s, s.t_end_s);
+    const auto [lo, hi] = step_ratio_range(s.h);
+    EXPECT_GE(lo, 1.0 / 3.0) << describe(s);
+    EXPECT_LE(hi, 3.0) << describe(s);
+    EXPECT_LE(static_cast<double>(s.h.size()), 1.5 * static_cast<double>(ref.h.size()))
+        << describe(s) << "\nodeint-dopri5: " << describe(ref);
+    EXPECT_GE(s.h.front(), median(s.h) / 20.0) << describe(s);
+  }
 }
 
 // Under a cap that binds (the controller would take longer steps), every step from the first
