@@ -25,7 +25,11 @@ RunResult integrate(Stepper& stepper, Dynamics& dynamics, Vector& y, double t0, 
     const double h = adaptive ? std::min(dt, t_end - t) : t_next - t;
     const StepResult sr = stepper.step(dynamics, y, t, h);
     result.rhs_evaluations += sr.rhs_evaluations;
-    const double t_new = adaptive ? t + sr.dt_taken_s : t_next;
+    double t_new = adaptive ? t + sr.dt_taken_s : t_next;
+    // An adaptive step that reaches t_end ends there exactly: t + (t_end − t) need not round back
+    // to t_end (63.9 − 27.73 + 27.73 = 63.900000000000006), and what is left is rounding by the
+    // loop's own measure.
+    if (adaptive && t_end - t_new <= kTimeSlack * dt) t_new = t_end;
     const auto fail = [&](const std::string& what) {
       y = last_good;
       std::ostringstream msg;

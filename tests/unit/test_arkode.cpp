@@ -470,6 +470,38 @@ TEST(ArkodeErkAdaptive, MeetsToleranceThroughTheDriver) {
   }
 }
 
+// Every adaptive stepper of the registry runs with no cap (dt = t_end, as the audits run them)
+// or a cap that does not divide t_end, and ends on t_end with the solution there. (Where the
+// driver's last time rounds is tested with a scripted stepper in test_driver.cpp.)
+TEST(AdaptiveSteppers, RunUncappedOrCappedToTEnd) {
+  const TopsProblem p;
+  int adaptive = 0;
+  for (const std::string& name : stepper_names()) {
+    if (!make_stepper(name)->traits().adaptive) continue;
+    ++adaptive;
+    for (double T : {0.3, 4.1, 45.0}) {
+      for (double dt : {T, T / 3.0}) {
+        SCOPED_TRACE(name + ": t_end " + number(T) + " s, dt " + number(dt) + " s");
+        auto s = make_stepper(name, {{"rtol", "1e-6"}});
+        Tops dyn(p);
+        Vector y = exact(p, 0.0);
+        StepRecorder rec;
+        const RunResult run = integrate(*s, dyn, y, 0.0, T, dt, &rec);
+        ASSERT_FALSE(rec.times.empty());
+        EXPECT_EQ(run.t_s, T);
+        EXPECT_EQ(rec.times.back(), T);
+        EXPECT_EQ(run.steps, static_cast<std::int64_t>(rec.times.size()));
+        EXPECT_TRUE(std::is_sorted(rec.times.begin(), rec.times.end()));
+        // The state is the solution at t_end: rtol 1e-6 per step over at most a few hundred
+        // steps of an O(1) state (observed below 1e-5); a run that stopped short or stepped
+        // past t_end is off by O(1).
+        EXPECT_LT(max_error(y, exact(p, T)), 1e-4);
+      }
+    }
+  }
+  EXPECT_GE(adaptive, 2);  // arkode-erk-adaptive and odeint-dopri5
+}
+
 TEST(ArkodeErkAdaptive, RestartContinuesWithTheSavedStep) {
   const TopsProblem p;
   const StepperOptions opt{{"rtol", "1e-7"}};
