@@ -272,7 +272,10 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
   RunSummary summary;
   summary.integrator = config.time.integrator;
   summary.dt_limit_s = stiffness_dt_limit(world);
-  if (dt > summary.dt_limit_s && !(options.force_dt || config.time.force_dt)) {
+  // An adaptive stepper's dt is only a cap on steps it chooses itself (the live check below
+  // exempts it too), and dt = t_end, no cap at all, is how its tolerance alone sets the step.
+  if (!stepper->traits().adaptive && dt > summary.dt_limit_s &&
+      !(options.force_dt || config.time.force_dt)) {
     std::ostringstream msg;
     msg << config.source.string() << ": time.dt_s = " << dt
         << " s exceeds the stiffness limit 1/omega_max = " << summary.dt_limit_s

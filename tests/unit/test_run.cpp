@@ -212,6 +212,24 @@ TEST_F(RunTest, TooLargeTimeStepIsRefusedWithTheEstimateAndNothingIsWritten) {
   EXPECT_FALSE(fs::exists(dir_ / "big-dt.h5"));
 }
 
+// For an adaptive stepper dt only caps the steps it chooses: no cap at all (dt = t_end) is
+// admitted without --force-dt, and the run ends on t_end.
+TEST_F(RunTest, AdaptiveStepperRunsWithNoCapAboveTheStiffnessLimit) {
+  RunOptions o;
+  o.output = dir_ / "adaptive.h5";
+  o.integrator = "arkode-erk-adaptive";
+  o.t_end_s = 8.0;
+  o.dt_s = 8.0;  // 40x the case's dt, above the stiffness limit (the test above refuses 5 s)
+  const RunSummary s = run_case(config(), o);
+  EXPECT_GT(s.dt_limit_s, 0.0);
+  EXPECT_LT(s.dt_limit_s, *o.dt_s);
+  EXPECT_EQ(s.t_end_s, 8.0);
+  EXPECT_GT(s.steps, 1);
+  const auto t = read_all(dir_ / "adaptive.h5", "frames/t_s");
+  ASSERT_FALSE(t.empty());
+  EXPECT_EQ(t.back(), 8.0);
+}
+
 TEST_F(RunTest, UnstableRunStopsWithTheLastGoodFrameSaved) {
   RunOptions o;
   o.output = dir_ / "unstable.h5";
