@@ -24,8 +24,9 @@ struct RunResult {
 };
 
 /// Integrate from (t0, y) to t_end with steps of dt (the last one shortened to land on t_end;
-/// adaptive steppers take what they accept, never beyond t_end). Fixed-step times are t0 + n dt,
-/// not accumulated sums, so a restart at step n reproduces them bit for bit. A state fault
+/// adaptive steppers take what they accept, at most dt and never beyond t_end, and the run ends
+/// on t_end exactly; dt = t_end leaves their step to the tolerance). Fixed-step times are t0 + n
+/// dt, not accumulated sums, so a restart at step n reproduces them bit for bit. A state fault
 /// (NaN, an element off the sphere) throws qusi::RunFault naming the element and step; y then
 /// holds the last good state.
 RunResult integrate(Stepper& stepper, Dynamics& dynamics, Vector& y, double t0, double t_end,
