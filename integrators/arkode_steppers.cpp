@@ -626,6 +626,8 @@ StepResult ArkodeStepper::step(Dynamics& dynamics, Vector& y, double t, double d
   sunrealtype h_taken = 0.0, h_next = 0.0;
   check(ERKStepGetLastStep(mem, &h_taken), "ERKStepGetLastStep");
   check(ERKStepGetCurrentStep(mem, &h_next), "ERKStepGetCurrentStep");
+  // A kept probe grew under kProbeGrowth; every proposal after a step grows by kMaxStepGrowth.
+  if (taken) h_next = std::min(h_next, kMaxStepGrowth * h_taken);
   // A step cut to dt and accepted as tried says only that the cut step was easy: its proposal
   // (at most kMaxStepGrowth times the cut step) must not replace a longer one, or the step after
   // a short final or capped step would restart short. The cut step's proposal wins when it asks
