@@ -47,6 +47,13 @@ constexpr int kKrylovDimension = 10;
 // Largest step growth per step in the adaptive mode: ARKODE's default for every step after the
 // first (SUNDIALS 6.4 ERKStepSetMaxGrowth).
 constexpr double kMaxStepGrowth = 20.0;
+// Starting step (see starting_step): the probes' growth bound, ARKODE's own for the first step
+// of a run (SUNDIALS 6.4.1 ERKStepSetMaxFirstGrowth); the most probes; and the growth below which
+// the controller is taken to have settled, ARKODE's bound for keeping a step unchanged
+// (ERKStepSetFixedStepBounds, upper bound 1.5).
+constexpr double kProbeGrowth = 1e4;
+constexpr int kMaxProbes = 10;
+constexpr double kProbeSettled = 1.5;
 
 // Absolute floor of the energy channels (accumulated work, J). Budgets of real cases are large
 // (a pair of 1 km hexagons drifting apart at 1 cm/s holds 1e5 J), so 1 J is below 1e-5 of any
@@ -61,8 +68,9 @@ struct Config {
   std::string explicit_table;  ///< ERK table (the explicit half for arkode-imex)
   std::string implicit_table;  ///< DIRK table (arkode-imex only)
   int order = 0;
-  double rtol = 0.0;  ///< relative tolerance (adaptive error test; Newton test for ImEx)
-  double atol = 0.0;  ///< absolute tolerance of the q (dimensionless) and Ω (rad/s) blocks
+  int embedding_order = 0;  ///< order of the embedded method (adaptive mode), 0 without one
+  double rtol = 0.0;        ///< relative tolerance (adaptive error test; Newton test for ImEx)
+  double atol = 0.0;        ///< absolute tolerance of the q (dimensionless) and Ω (rad/s) blocks
   double atol_energy_J = 0.0;  ///< absolute tolerance of the energy channels (J)
 };
 
@@ -149,6 +157,7 @@ Config erk_config(Mode mode, const StepperOptions& options) {
   }
   c.explicit_table = found->name;
   c.order = found->order;
+  c.embedding_order = found->embedding_order;
   // Defaults: q components are O(1), so rtol = 1e-8 bounds the local position error near
   // 1e-8 R (6 cm on Earth); atol = 1e-14 floors q and Ω (1e-14 rad/s ~ 6e-8 m/s on Earth).
   if (adaptive) parse_tolerances(c, options, 1e-8, 1e-14, kDefaultAtolEnergy_J);
@@ -207,32 +216,26 @@ void free_ark(void* m) {
 struct StepModule {
   const char* name;
   int (*reset)(void*, sunrealtype, N_Vector);
-  int (*set_stop_time)(void*, sunrealtype);
   int (*set_fixed_step)(void*, sunrealtype);
   int (*set_init_step)(void*, sunrealtype);
   int (*set_interpolant_degree)(void*, int);
   int (*evolve)(void*, sunrealtype, N_Vector, sunrealtype*, int);
-  int (*get_current_step)(void*, sunrealtype*);
   char* (*flag_name)(long int);
 };
 
 constexpr StepModule kErkStep{.name = "ERKStep",
                               .reset = &ERKStepReset,
-                              .set_stop_time = &ERKStepSetStopTime,
                               .set_fixed_step = &ERKStepSetFixedStep,
                               .set_init_step = &ERKStepSetInitStep,
                               .set_interpolant_degree = &ERKStepSetInterpolantDegree,
                               .evolve = &ERKStepEvolve,
-                              .get_current_step = &ERKStepGetCurrentStep,
                               .flag_name = &ERKStepGetReturnFlagName};
 constexpr StepModule kArkStep{.name = "ARKStep",
                               .reset = &ARKStepReset,
-                              .set_stop_time = &ARKStepSetStopTime,
                               .set_fixed_step = &ARKStepSetFixedStep,
                               .set_init_step = &ARKStepSetInitStep,
                               .set_interpolant_degree = &ARKStepSetInterpolantDegree,
                               .evolve = &ARKStepEvolve,
-                              .get_current_step = &ARKStepGetCurrentStep,
                               .flag_name = &ARKStepGetReturnFlagName};
 
 std::string flag_name(const StepModule& m, int flag) {
@@ -341,6 +344,17 @@ class ArkodeStepper final : public Stepper {
 
  private:
   void ensure_memory(const model::StateLayout& layout, double t);
+  // The first step to attempt, and whether the last probe already took exactly that step (ARKODE
+  // then holds its result, and reached the time returned).
+  struct Start {
+    double h_s = 0.0;
+    bool taken = false;
+    double t_reached = 0.0;
+  };
+  Start starting_step(Dynamics& dynamics, const Vector& y, double t, double dt);
+  // Copy y to ARKODE and restart it at t (adaptive mode: attempting h_init first), take one step
+  // and return the time reached. Throws as step() does; dt is the driver's, for messages.
+  double one_step(const Vector& y, double t, double h_init, double t_out, double dt);
   void check(int flag, const char* call) const;
   [[noreturn]] void step_failed(int flag, double t, double dt) const;
 
@@ -444,18 +458,125 @@ void ArkodeStepper::ensure_memory(const model::StateLayout& layout, double t) {
       check(ERKStepSVtolerances(mem, config_.rtol, atol_nv_.get()), "ERKStepSVtolerances");
     }
   }
-  // ARKODE's dense output is only ever evaluated within rounding of the end of a step (when an
-  // adaptive step is cut to the stop time), where a linear interpolant is exact to rounding; a
-  // higher degree would cost right-hand-side evaluations at every step.
+  // ARKODE's dense output is never evaluated (no stop time, ARK_ONE_STEP returns the step's own
+  // solution), and SUNDIALS 6.4.1 cannot switch it off; the lowest degree keeps any upkeep of it
+  // free of right-hand-side evaluations.
   check(module_.set_interpolant_degree(mem, 1), "SetInterpolantDegree");
   if (config_.mode == Mode::erk_adaptive) {
     // The first step of an ARKODE memory may grow 10^4-fold; every step here is such a first
     // step after its Reset, and should grow no more than any other (ARKODE's default, 20).
+    // (starting_step raises the first bound for its probes and puts it back.)
     check(ERKStepSetMaxFirstGrowth(mem, kMaxStepGrowth), "ERKStepSetMaxFirstGrowth");
     check(ERKStepSetMaxGrowth(mem, kMaxStepGrowth), "ERKStepSetMaxGrowth");
   }
   layout_ = layout;
   ready_ = true;
+}
+
+double ArkodeStepper::one_step(const Vector& y, double t, double h_init, double t_out, double dt) {
+  void* mem = memory_.get();
+  Eigen::Map<Vector>(N_VGetArrayPointer(y_nv_.get()), y.size()) = y;
+  // Restart at the driver's (t, y): after_step may have renormalised y or changed the
+  // right-hand side. Reset makes ARKODE evaluate f(t, y) afresh for the first stage. This also
+  // keeps SUNDIALS 6.4.1 correct for tables with c_s = 1 that are not FSAL (Heun-Euler,
+  // Sayfy-Aburub, Verner, the ARK*_ERK tables): when stepping on, its ERKStep reuses the last
+  // stage as f(t_{n+1}, y_{n+1}) for them (llnl/sundials issue #311, fixed in 7.0.0), and their
+  // observed order drops to 2-3.
+  check(module_.reset(mem, t, y_nv_.get()), "Reset");
+  if (config_.mode == Mode::erk_adaptive) {
+    // Every adaptive step starts from h_init with the controller history cleared (ARKODE's
+    // SetInitStep clears it; 0 lets ARKODE estimate the step). The step is then a function of
+    // (t, y, h_init) alone, which is what a restart restores; the history would carry error
+    // estimates of a right-hand side that after_step may have changed anyway.
+    check(module_.set_init_step(mem, h_init), "SetInitStep");
+  } else {
+    check(module_.set_fixed_step(mem, h_init), "SetFixedStep");
+  }
+  // No stop time: ARK_ONE_STEP returns ARKODE's own step, which is h_init or (after an
+  // error-test failure) shorter, so the driver's cap holds without one. A stop time would do
+  // harm: after every step that ends short of it, ARKODE 6.4.1 clips its proposal for the next
+  // step to the time left (arkStopTests), and GetCurrentStep returns that remainder. A step of
+  // 35.07 s under a cap of 40 s left a proposal of 4.93 s, the next step was cut again at its own
+  // stop time, and the steps alternated 35.07, 4.93, ... (issue 12). It would also return
+  // ARKODE's dense output at the stop time instead of the step's own solution.
+  sunrealtype t_reached = t;
+  const int flag = module_.evolve(mem, t_out, y_nv_.get(), &t_reached, ARK_ONE_STEP);
+  if (data_.error) {
+    data_.dynamics = nullptr;
+    std::rethrow_exception(std::exchange(data_.error, nullptr));
+  }
+  if (flag < 0) {
+    data_.dynamics = nullptr;
+    step_failed(flag, t, dt);
+  }
+  return t_reached;
+}
+
+// The first step of the adaptive mode (there is no proposal yet). ARKODE's own estimate
+// (SetInitStep 0) is built for any method order from a second-derivative bound and gave 6.6e-7 s on
+// verify-bond-oscillation, whose later steps are 0.55 s; the controller then needed seven steps
+// growing 20-fold to get there. Instead, in two parts:
+// 1. A guess by Hairer, Nørsett and Wanner's rule (Solving ODEs I, 2nd ed., Sect. II.4,
+//    "Starting step size"; the rule of dopri5.f and SciPy's solve_ivp), in ARKODE's own error
+//    weights w_i = 1/(rtol |y_i| + atol_i) and weighted RMS norm ‖·‖, with one more RHS
+//    evaluation than f(t, y): d0 = ‖y‖, d1 = ‖f(t, y)‖, h0 = 0.01 d0/d1 (the time in which y
+//    changes by 1 % of its weighted size), d2 = ‖f(t + h0, y + h0 f) − f(t, y)‖/h0 (the second
+//    derivative), h1 = (0.01/max(d1, d2))^(1/(p+1)) with p the embedding order, guess =
+//    min(100 h0, h1, dt). (HNW's fallbacks of 1e-6 s when a norm vanishes are replaced by dt: in
+//    this model nothing has a natural scale of a microsecond.) The guess alone is not enough: h1
+//    compares a rate (1/s) with a second derivative (1/s²), so it assumes a time scale of order
+//    1 s: it came out at 0.046 s on bond-oscillation, whose steps are 0.55 s, and at 0.035 s on
+//    drift-great-circle, which the controller crosses in one step of 4000 s.
+// 2. Probes with the method itself: ARKODE takes one step from (t, y) attempting the guess and
+//    proposes the next from that step's embedded error estimate, the controller every later step
+//    uses (growth bounded by kProbeGrowth instead of kMaxStepGrowth). The probe is discarded
+//    and repeated from (t, y) with its proposal until the controller settles (asks for at most
+//    kProbeSettled times the probed step) or the cap dt is reached; the settled proposal is the
+//    first step. When it is the probed step itself (ARKODE keeps a step whose growth would be
+//    below 1.5), that probe is the first step and is kept. A probe costs one step (7 RHS
+//    evaluations for Dormand-Prince); the verification cases take one to eight, so the first
+//    step costs 16 to 58 evaluations, once per run, all counted in the step's. Everything is a
+//    function of (t, y, dt), so a run and its restart agree (a restart starts from the saved
+//    proposal and never probes).
+// A non-finite f at either point leaves the guess to ARKODE (SetInitStep 0); a non-finite f(t, y)
+// then fails the probe as it would fail any step.
+ArkodeStepper::Start ArkodeStepper::starting_step(Dynamics& dynamics, const Vector& y, double t,
+                                                  double dt) {
+  const Eigen::Map<const Vector> atol(N_VGetArrayPointer(atol_nv_.get()), y.size());
+  const Vector w = (config_.rtol * y.cwiseAbs() + atol).cwiseInverse();
+  const auto norm = [&](const Vector& v) {
+    return std::sqrt(v.cwiseProduct(w).squaredNorm() / static_cast<double>(v.size()));
+  };
+  double h = 0.0;  // the guess; 0: ARKODE's own estimate
+  Vector f0, f1;
+  dynamics.rhs(t, y, f0, model::kAllGroups);
+  ++data_.evaluations;
+  if (f0.allFinite()) {
+    const double d0 = norm(y), d1 = norm(f0);
+    const double h0 = d1 > 0.0 && d0 > 0.0 ? std::min(dt, 0.01 * d0 / d1) : dt;
+    dynamics.rhs(t + h0, y + h0 * f0, f1, model::kAllGroups);
+    ++data_.evaluations;
+    const double d12 = std::max(d1, norm(f1 - f0) / h0);
+    const double h1 = d12 > 0.0 ? std::pow(0.01 / d12, 1.0 / (config_.embedding_order + 1.0)) : dt;
+    if (f1.allFinite()) h = std::min({100.0 * h0, h1, dt});
+  }
+
+  void* mem = memory_.get();
+  Start start;
+  check(ERKStepSetMaxFirstGrowth(mem, kProbeGrowth), "ERKStepSetMaxFirstGrowth");
+  for (int probe = 0; probe < kMaxProbes; ++probe) {
+    const double t_reached = one_step(y, t, h, t + (h > 0.0 ? h : dt), dt);
+    sunrealtype h_taken = 0.0, h_next = 0.0;
+    check(ERKStepGetLastStep(mem, &h_taken), "ERKStepGetLastStep");
+    check(ERKStepGetCurrentStep(mem, &h_next), "ERKStepGetCurrentStep");
+    start.h_s = std::min(h_next, dt);
+    start.taken = start.h_s == h_taken && h_taken == h;
+    start.t_reached = t_reached;
+    h = start.h_s;
+    if (h_next <= kProbeSettled * h_taken || h_taken >= dt) break;
+  }
+  check(ERKStepSetMaxFirstGrowth(mem, kMaxStepGrowth), "ERKStepSetMaxFirstGrowth");
+  return start;
 }
 
 StepResult ArkodeStepper::step(Dynamics& dynamics, Vector& y, double t, double dt) {
@@ -474,48 +595,46 @@ StepResult ArkodeStepper::step(Dynamics& dynamics, Vector& y, double t, double d
   data_.evaluations = 0;
   data_.non_finite = false;
   data_.last_message.clear();
-  Eigen::Map<Vector>(N_VGetArrayPointer(y_nv_.get()), y.size()) = y;
 
-  // Restart at the driver's (t, y): after_step may have renormalised y or changed the
-  // right-hand side. Reset keeps the step-size proposal (the adaptive mode goes on from it), and
-  // makes ARKODE evaluate f(t, y) afresh for the first stage. The latter also keeps SUNDIALS 6.4.1
-  // correct for tables with c_s = 1 that are not FSAL (Heun-Euler, Sayfy-Aburub, Verner, the
-  // ARK*_ERK tables): when stepping on, its ERKStep reuses the last stage as f(t_{n+1}, y_{n+1})
-  // for them (llnl/sundials issue #311, fixed in 7.0.0), and their observed order drops to 2-3.
-  check(module_.reset(mem, t, y_nv_.get()), "Reset");
-  const bool fixed = config_.mode != Mode::erk_adaptive;
-  if (fixed) {
-    check(module_.set_fixed_step(mem, dt), "SetFixedStep");
-  } else {
-    // Every adaptive step starts from the proposal with the controller history cleared (ARKODE's
-    // SetInitStep clears it; 0 lets ARKODE estimate the first step). The step is then a
-    // function of (t, y, proposal) alone, which is what a restart restores; the history would
-    // carry error estimates of a right-hand side that after_step may have changed anyway.
-    check(module_.set_init_step(mem, next_step_s_), "SetInitStep");
+  if (config_.mode != Mode::erk_adaptive) {
+    const double t_out = t + dt;
+    const double t_reached = one_step(y, t, dt, t_out, dt);
+    data_.dynamics = nullptr;
+    if (t_reached != t_out) {
+      throw std::runtime_error(config_.stepper_name +
+                               ": ARKODE took a step other than dt in fixed-step mode");
+    }
+    y = Eigen::Map<const Vector>(N_VGetArrayPointer(y_nv_.get()), y.size());
+    return {dt, data_.evaluations};
   }
-  // An adaptive step is bounded by the driver's dt through a stop time. A fixed step needs none:
-  // in ARK_ONE_STEP mode ARKODE returns its own step. (With a stop time ARKODE 6.4.1 returns
-  // its dense output evaluated at t + dt: the same state, at the cost of up to four more
-  // right-hand-side evaluations per step for its default degree-5 Hermite interpolant.)
-  const double t_stop = t + dt;
-  if (!fixed) check(module_.set_stop_time(mem, t_stop), "SetStopTime");
 
-  sunrealtype t_reached = t;
-  const int flag = module_.evolve(mem, t_stop, y_nv_.get(), &t_reached, ARK_ONE_STEP);
+  // The step attempted first: the proposal, capped at dt; before the first step, the starting
+  // step, which the last probe may already have taken.
+  double t_reached = t;
+  bool taken = false;
+  if (next_step_s_ == 0.0) {
+    const Start start = starting_step(dynamics, y, t, dt);
+    next_step_s_ = start.h_s;
+    taken = start.taken;
+    t_reached = start.t_reached;
+  }
+  const double proposal = next_step_s_;
+  const double h_try = std::min(proposal, dt);
+  if (!taken) t_reached = one_step(y, t, h_try, t + h_try, dt);
   data_.dynamics = nullptr;
-  if (data_.error) std::rethrow_exception(std::exchange(data_.error, nullptr));
-  if (flag < 0) step_failed(flag, t, dt);
-  if (fixed && t_reached != t_stop) {
-    throw std::runtime_error(config_.stepper_name + ": ARKODE took a step other than dt in " +
-                             "fixed-step mode (" + flag_name(module_, flag) + ")");
-  }
   y = Eigen::Map<const Vector>(N_VGetArrayPointer(y_nv_.get()), y.size());
-  if (!fixed) {
-    sunrealtype h_next = 0.0;
-    check(module_.get_current_step(mem, &h_next), "GetCurrentStep");
-    next_step_s_ = h_next;
-  }
-  return {fixed ? dt : t_reached - t, data_.evaluations};
+  sunrealtype h_taken = 0.0, h_next = 0.0;
+  check(ERKStepGetLastStep(mem, &h_taken), "ERKStepGetLastStep");
+  check(ERKStepGetCurrentStep(mem, &h_next), "ERKStepGetCurrentStep");
+  // A kept probe grew under kProbeGrowth; every proposal after a step grows by kMaxStepGrowth.
+  if (taken) h_next = std::min(h_next, kMaxStepGrowth * h_taken);
+  // A step cut to dt and accepted as tried says only that the cut step was easy: its proposal
+  // (at most kMaxStepGrowth times the cut step) must not replace a longer one, or the step after
+  // a short final or capped step would restart short. The cut step's proposal wins when it asks
+  // for less than the cut step itself (the solution got harder).
+  const bool cut = h_try < proposal && h_taken == h_try;
+  next_step_s_ = cut && h_next >= h_try ? std::max(h_next, proposal) : h_next;
+  return {t_reached - t, data_.evaluations};
 }
 
 std::unique_ptr<Stepper> make_erk(const StepperOptions& options) {

@@ -1,5 +1,6 @@
 // SUNDIALS ARKODE steppers (integrators/arkode.hpp): the table lists, observed against declared
-// order for fixed-step ERK and ImEx, the adaptive mode against its tolerance, ImEx stability for
+// order for fixed-step ERK and ImEx, the adaptive mode against its tolerance and its step
+// sequence on verification cases (starting step, capped and uncapped), ImEx stability for
 // stiff damping where ERK blows up, the ImEx split, the error contract (exceptions, non-finite
 // right-hand sides, bad options) and restart state.
 //
@@ -24,15 +25,21 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
+#include "cases/case_config.hpp"
 #include "core/geom/types.hpp"
 #include "core/model/dynamics.hpp"
 #include "core/model/errors.hpp"
+#include "core/model/world.hpp"
+#include "core/model/world_dynamics.hpp"
 #include "integrators/arkode.hpp"
 #include "integrators/driver.hpp"
 #include "integrators/registry.hpp"
 #include "tests/support/errors.hpp"
+#include "verification/analytic_cases.hpp"
 
 namespace qusi::integrators {
 namespace {
@@ -463,6 +470,38 @@ TEST(ArkodeErkAdaptive, MeetsToleranceThroughTheDriver) {
   }
 }
 
+// Every adaptive stepper of the registry runs with no cap (dt = t_end, as the audits run them)
+// or a cap that does not divide t_end, and ends on t_end with the solution there. (Where the
+// driver's last time rounds is tested with a scripted stepper in test_driver.cpp.)
+TEST(AdaptiveSteppers, RunUncappedOrCappedToTEnd) {
+  const TopsProblem p;
+  int adaptive = 0;
+  for (const std::string& name : stepper_names()) {
+    if (!make_stepper(name)->traits().adaptive) continue;
+    ++adaptive;
+    for (double T : {0.3, 4.1, 45.0}) {
+      for (double dt : {T, T / 3.0}) {
+        SCOPED_TRACE(name + ": t_end " + number(T) + " s, dt " + number(dt) + " s");
+        auto s = make_stepper(name, {{"rtol", "1e-6"}});
+        Tops dyn(p);
+        Vector y = exact(p, 0.0);
+        StepRecorder rec;
+        const RunResult run = integrate(*s, dyn, y, 0.0, T, dt, &rec);
+        ASSERT_FALSE(rec.times.empty());
+        EXPECT_EQ(run.t_s, T);
+        EXPECT_EQ(rec.times.back(), T);
+        EXPECT_EQ(run.steps, static_cast<std::int64_t>(rec.times.size()));
+        EXPECT_TRUE(std::is_sorted(rec.times.begin(), rec.times.end()));
+        // The state is the solution at t_end: rtol 1e-6 per step over at most a few hundred
+        // steps of an O(1) state (observed below 1e-5); a run that stopped short or stepped
+        // past t_end is off by O(1).
+        EXPECT_LT(max_error(y, exact(p, T)), 1e-4);
+      }
+    }
+  }
+  EXPECT_GE(adaptive, 2);  // arkode-erk-adaptive and odeint-dopri5
+}
+
 TEST(ArkodeErkAdaptive, RestartContinuesWithTheSavedStep) {
   const TopsProblem p;
   const StepperOptions opt{{"rtol", "1e-7"}};
@@ -493,6 +532,134 @@ TEST(ArkodeErkAdaptive, RestartContinuesWithTheSavedStep) {
   EXPECT_TRUE(fixed->save_state().empty());
   EXPECT_TRUE(make_stepper("arkode-imex")->save_state().empty());
   EXPECT_THROW(fixed->restore_state(std::vector<double>{0.1}), std::invalid_argument);
+}
+
+// ---- adaptive stepping on model cases
+// ------------------------------------------------------------
+
+// The accepted steps of one run of an analytic verification case (its world, its end time) with
+// dt as the driver's maximum step (dt = t_end: no cap, the tolerance alone sets the step).
+struct CaseSteps {
+  std::vector<double> h;  ///< accepted step lengths (s), in order
+  std::int64_t rhs_evaluations = 0;
+  double t_end_s = 0.0;      ///< the case's end time
+  double t_reached_s = 0.0;  ///< where the driver stopped
+};
+
+CaseSteps case_steps(std::string_view case_name, const std::string& integrator,
+                     const StepperOptions& options, double dt_s) {
+  const verification::AnalyticCase* c = verification::find_analytic_case(case_name);
+  if (c == nullptr) throw std::invalid_argument("no analytic case " + std::string(case_name));
+  const cases::CaseConfig config = verification::analytic_config(*c);
+  model::World world(cases::make_world_spec(config));
+  model::WorldDynamics dyn(world);
+  auto stepper = make_stepper(integrator, options);
+  Vector y = world.initial_state();
+  StepRecorder rec;
+  CaseSteps out;
+  out.t_end_s = config.time.t_end_s;
+  const RunResult run =
+      integrate(*stepper, dyn, y, 0.0, out.t_end_s, dt_s > 0.0 ? dt_s : out.t_end_s, &rec);
+  double t_prev = 0.0;
+  for (double t : rec.times) {
+    out.h.push_back(t - t_prev);
+    t_prev = t;
+  }
+  out.rhs_evaluations = run.rhs_evaluations;
+  out.t_reached_s = run.t_s;
+  return out;
+}
+
+std::string describe(const CaseSteps& s) {
+  std::ostringstream o;
+  o.precision(4);
+  o << s.h.size() << " steps, " << s.rhs_evaluations << " RHS evaluations; h =";
+  for (std::size_t i = 0; i < s.h.size(); ++i) {
+    if (i == 12 && s.h.size() > 16) {
+      o << " ...";
+      i = s.h.size() - 4;
+    }
+    o << " " << s.h[i];
+  }
+  return o.str();
+}
+
+// Largest and smallest ratio of consecutive accepted steps, leaving out the last step (cut to
+// land on t_end, so of any length).
+std::pair<double, double> step_ratio_range(const std::vector<double>& h) {
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (std::size_t i = 1; i + 1 < h.size(); ++i) {
+    lo = std::min(lo, h[i] / h[i - 1]);
+    hi = std::max(hi, h[i] / h[i - 1]);
+  }
+  return {lo, hi};
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Two smooth cases with no dt cap (the tolerance alone sets the step), rtol 1e-8, atol 1e-14:
+// (a) consecutive steps differ by at most 3x, and the run takes at most 1.5x the steps of
+//     odeint-dopri5, the same Dormand-Prince 5(4) pair, at the same rtol and atol. (Their error
+//     norms differ: ARKODE's is a weighted RMS with the energy channels at atol_energy_J = 1 J,
+//     odeint's a max norm over all components with atol, relative to |y| + h |y'|; and odeint
+//     keeps no controller state either. Observed 82 against 102 steps on bond-oscillation, 719
+//     against 750 on bond-scissor.) Before the starting step, ARKODE's own estimate began at
+//     6.6e-7 s and 1.6e-10 s and the steps grew 20-fold for seven and eight steps: ratio 20.
+// (b) the first accepted step is at least 1/20 of the median step (observed 1.07 and 1.02
+//     times it; 1.2e-6 and 2e-9 times it with ARKODE's estimate).
+// (A cap that alternated steps is caught by the next test: with no cap it never binds.)
+TEST(ArkodeErkAdaptive, UncappedStepsAreSmoothFromTheFirst) {
+  const StepperOptions tol{{"rtol", "1e-8"}, {"atol", "1e-14"}};
+  for (const char* name : {"verify-bond-oscillation", "verify-bond-scissor"}) {
+    SCOPED_TRACE(name);
+    const CaseSteps s = case_steps(name, "arkode-erk-adaptive", tol, 0.0);
+    const CaseSteps ref = case_steps(name, "odeint-dopri5", tol, 0.0);
+    ASSERT_GE(s.h.size(), 10u) << describe(s);
+    EXPECT_EQ(s.t_reached_s, s.t_end_s);
+    const auto [lo, hi] = step_ratio_range(s.h);
+    EXPECT_GE(lo, 1.0 / 3.0) << describe(s);
+    EXPECT_LE(hi, 3.0) << describe(s);
+    EXPECT_LE(static_cast<double>(s.h.size()), 1.5 * static_cast<double>(ref.h.size()))
+        << describe(s) << "\nodeint-dopri5: " << describe(ref);
+    EXPECT_GE(s.h.front(), median(s.h) / 20.0) << describe(s);
+  }
+}
+
+// Under a cap that binds (the controller would take longer steps), every step from the first
+// that reaches the cap on is the cap, but the last (cut to land on t_end). Catches a cut step
+// shrinking the next proposal: with ARKODE's stop time at t + dt, the proposal after a step
+// was the time left to the stop time, and the steps alternated (0.2533 s, 0.1467 s under a cap
+// of 0.4 s on bond-oscillation, 231 steps for 113 caps; 28.78 s, 11.22 s under 40 s on
+// drift-great-circle, 207 steps for 100).
+TEST(ArkodeErkAdaptive, BindingCapGivesSteadyStepsAtTheCap) {
+  struct Case {
+    const char* name;
+    double dt_s;  ///< below the 0.55 s and > 1 ks the controller takes uncapped at rtol 1e-8
+  };
+  for (const Case& c :
+       {Case{"verify-bond-oscillation", 0.4}, Case{"verify-drift-great-circle", 40.0}}) {
+    SCOPED_TRACE(c.name);
+    const CaseSteps s =
+        case_steps(c.name, "arkode-erk-adaptive", {{"rtol", "1e-8"}, {"atol", "1e-14"}}, c.dt_s);
+    ASSERT_GE(s.h.size(), 2u);
+    EXPECT_EQ(s.t_reached_s, s.t_end_s);
+    // Step lengths are differences of times t_n, which round at t's last bit (< 1e-12 s here).
+    const double slack = 1e-9 * c.dt_s;
+    std::size_t first_capped = s.h.size();
+    for (std::size_t i = 0; i < s.h.size(); ++i) {
+      EXPECT_LE(s.h[i], c.dt_s + slack) << "step " << i;
+      if (first_capped == s.h.size() && s.h[i] >= c.dt_s - slack) first_capped = i;
+    }
+    // At most a few start-up steps beyond the ceil(t_end/dt) steps of the cap.
+    EXPECT_LE(static_cast<double>(s.h.size()), std::ceil(s.t_end_s / c.dt_s) + 8.0) << describe(s);
+    EXPECT_LT(first_capped, s.h.size()) << "no step reaches the cap: " << describe(s);
+    for (std::size_t i = first_capped; i + 1 < s.h.size(); ++i) {
+      ASSERT_NEAR(s.h[i], c.dt_s, slack) << "step " << i << " of " << describe(s);
+    }
+  }
 }
 
 // ---- error contract ---------------------------------------------------------------------------
