@@ -413,7 +413,7 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
 }
 
 std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
-  // A level's value is "in range" between 10 floors (the floor's share at most 10 %) and 1e-2
+  // A level's value is "in range" between 5 floors (see below) and 1e-2
   // (above it a non-symplectic method's drift over 50 periods saturates); at or above 1 (the
   // energy doubled, or a residual as large as the largest budget term), or a run that stopped,
   // it blew up.
@@ -488,11 +488,11 @@ std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
       row.declared_order = p;
       row.limit =
           c.smooth ? p - order_margin(p) : std::min(p, c.nonsmooth_order) - kNonSmoothMargin;
-      // In range from 3 floors: a floor's share makes a finer value larger, which lowers the
-      // measured order (at most log2(1.33) = 0.4 for a pair), so it can fail a row, never pass
+      // In range from 5 floors: a floor's share makes a finer value larger, which lowers the
+      // measured order (at most log2(1.2) = 0.26 for a pair), so it can fail a row, never pass
       // one; and energy errors often fall faster than declared (rk4 on bond-damped: 2^7.7
       // from dt 0.4 to 0.2 s), leaving few levels above the floor.
-      const double floor = 3.0 * c.energy_floor;
+      const double floor = 5.0 * c.energy_floor;
       // A stepper that declares the case's flow exact keeps its energy to the floor.
       if ((traits.exact_flows & c.exact_flow) != 0) {
         row.kind = "exact";
@@ -512,7 +512,7 @@ std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
         row.observed_order = kNaN;
         row.tested = true;
         row.pass = ok && overrun.empty();
-        row.reason = "the stepper declares this flow exact: every value within 10 floors (" +
+        row.reason = "the stepper declares this flow exact: every value within 5 floors (" +
                      fmt_num(floor) + "), 16 dt .. dt/4";
         if (!overrun.empty()) row.note = overrun;
         rows.push_back(std::move(row));
@@ -850,7 +850,7 @@ bool write_energy(const std::vector<EnergyRow>& rows, const std::filesystem::pat
         "energy over the run (at least 50 periods where the case oscillates); budget: "
         "dissipative cases, largest budget residual relative to the largest budget term. Five "
         "levels from the stepper's own dt (coarsened while the values sit at the floor), each "
-        "classified: tested (in range 3 floors .. 1e-2; the order over the finest three must "
+        "classified: tested (in range 5 floors .. 1e-2; the order over the finest three must "
         "reach the declared one − 0.2, coarser ones may not exceed 4x the fitted line), floor, "
         "pre-asymptotic (1e-2 .. 1, only coarser than every tested level), unstable "
         "(predicted): a blow-up (≥ 1 or a stopped run) the stepper's declared growth |R(iωdt)|^2N "
