@@ -104,7 +104,7 @@ TEST(ConvergenceTier, SteppersShowTheirDeclaredOrder) {
 }
 
 // Energy drift (conservative) and budget closure (dissipative) fall at the declared order; each
-// pair below is in its asymptotic range, so the order is actually tested.
+// row below has levels in its asymptotic range, so the order is actually tested.
 TEST(EnergyTier, EnergyErrorFallsAtTheDeclaredOrder) {
   const std::pair<const char*, const char*> pairs[] = {
       {"verify-bond-damped", "text-euler"},
@@ -118,9 +118,67 @@ TEST(EnergyTier, EnergyErrorFallsAtTheDeclaredOrder) {
     o.cases = {name};
     o.integrators = {integrator};
     const auto rows = energy_audit(o);
-    ASSERT_EQ(rows.size(), 1u);
-    EXPECT_TRUE(rows[0].tested) << name << " " << integrator << ": " << rows[0].note;
-    EXPECT_TRUE(rows[0].pass) << name << " " << integrator << ": " << rows[0].note;
+    ASSERT_GE(rows.size(), 1u);
+    const EnergyRow& r = rows.front();
+    ASSERT_NE(r.kind, "boundedness");
+    EXPECT_TRUE(r.tested) << name << " " << integrator << ": " << r.reason;
+    EXPECT_GE(r.fitted.size(), 2u) << name << " " << integrator << ": " << r.reason;
+    EXPECT_TRUE(r.pass) << name << " " << integrator << ": " << r.reason;
+  }
+}
+
+// A stepper unstable on an undamped oscillation at every dt (forward Euler, |1 + i ω dt| > 1)
+// passes only because its declared growth predicts each level's drift; the boundedness rows
+// tell the symplectic lie-verlet (bounded) from lie-rk4 (secular, drift ∝ time).
+TEST(EnergyTier, BlowUpsArePredictedAndBoundednessIsClassified) {
+  AuditOptions o;
+  o.cases = {"verify-bond-oscillation"};
+  o.integrators = {"forward-euler", "lie-verlet", "lie-rk4"};
+  const auto rows = energy_audit(o);
+  ASSERT_EQ(rows.size(), 6u);  // a drift and a boundedness row per stepper
+  for (const EnergyRow& r : rows) {
+    ASSERT_TRUE(r.tested) << r.integrator << " " << r.kind << ": " << r.reason;
+    EXPECT_TRUE(r.pass) << r.integrator << " " << r.kind << ": " << r.reason;
+    if (r.integrator == "forward-euler" && r.kind == "drift") {
+      for (std::size_t k = 0; k < r.values.size(); ++k) {
+        EXPECT_EQ(r.level_status[k], "unstable (as predicted)")
+            << "level " << k << ": " << r.values[k] << " against " << r.predicted[k];
+      }
+    }
+    if (r.kind != "boundedness") continue;
+    ASSERT_EQ(r.checkpoint_drift.size(), 3u);
+    if (r.integrator == "lie-verlet") {
+      EXPECT_EQ(r.classification, "bounded") << r.reason;
+    } else if (r.integrator == "lie-rk4") {
+      // Linear growth: the drift after 200 periods is four times that after 50 (±10 %).
+      EXPECT_EQ(r.classification, "secular") << r.reason;
+      EXPECT_NEAR(r.checkpoint_drift[2] / r.checkpoint_drift[0], 4.0, 0.4) << r.reason;
+    } else {
+      EXPECT_EQ(r.classification, "unstable") << r.reason;
+    }
+  }
+}
+
+// The order-8 Fehlberg table is order-tested (not passed at the floor), with observed order at
+// least 7.3, and an adaptive stepper's error scales with rtol over four decades with no step cap.
+TEST(ConvergenceTier, HighOrderAndAdaptiveRowsAreTested) {
+  AuditOptions o;
+  o.cases = {"verify-drift-spin-rigid"};
+  o.integrators = {"arkode-erk:ARKODE_FEHLBERG_13_7_8", "odeint-dopri5"};
+  const auto rows = convergence_audit(o);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const ConvergenceRow& r : rows) {
+    ASSERT_TRUE(r.tested) << r.integrator << ": " << r.reason;
+    EXPECT_TRUE(r.pass) << r.integrator << ": observed " << r.observed_order << "; " << r.reason;
+    if (r.adaptive) {
+      EXPECT_EQ(r.kind, "tolerance");
+      EXPECT_GE(r.fitted.size(), 5u);
+      EXPECT_EQ(r.dts.front(), r.horizon_s) << "an adaptive row runs without a step cap";
+    } else {
+      EXPECT_EQ(r.kind, "order");
+      EXPECT_GE(r.observed_order, 7.3);
+      EXPECT_GE(r.fitted.size(), 3u);
+    }
   }
 }
 
