@@ -661,7 +661,9 @@ std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
         row.pass = false;
         row.note = overrun + (row.note.empty() ? "" : "; " + row.note);
       }
-      const bool hamiltonian = c.hamiltonian() && period > 0.0;
+      // --quick: boundedness on bond-oscillation only (the 200-period runs are most of the cost).
+      const bool hamiltonian = c.hamiltonian() && period > 0.0 &&
+                               (!options.quick || c.name == "verify-bond-oscillation");
       // The boundedness row runs at the coarsest level whose value lies below the ceiling.
       double dt_b = 0.0;
       for (int k = 0; k < kLevels && dt_b == 0.0; ++k) {
