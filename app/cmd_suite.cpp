@@ -38,9 +38,12 @@ using nlohmann::json;
 // The fast tier (CI): the audits in --quick mode with one stepper of each family that the
 // analytic cases exercise; the idealised and analytic cases run in full in both tiers (they take
 // seconds).
+// odeint-dopri5 brings the adaptive tolerance sweep, ab2 the blow-ups its declared stability
+// predicts.
 const std::vector<std::string> kFastConvergence = {"text-euler", "symplectic-euler", "ab2",
-                                                   "lie-rk4",    "lie-verlet",       "odeint-rk4"};
-const std::vector<std::string> kFastEnergy = {"text-euler", "lie-rk4", "lie-verlet"};
+                                                   "lie-rk4",    "lie-verlet",       "odeint-rk4",
+                                                   "odeint-dopri5"};
+const std::vector<std::string> kFastEnergy = {"text-euler", "lie-rk4", "lie-verlet", "ab2"};
 
 json number(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);

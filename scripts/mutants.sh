@@ -31,6 +31,7 @@ mutants=(
   "transition-beta|contact/transition.cpp|the transition matches β W/2 instead of β W (eq 34)|factor * g * p.beta * in.bond_normal_energy_J|0.5 * factor * g * p.beta * in.bond_normal_energy_J"
   "collision-at-centroid|contact/collision.cpp|the elastic collision force applied at the overlap centroid, not along the chords|if (c > 0.0) r.elastic.add_pair(c * outward_q, mid, mid, b1, b2);|if (c > 0.0) { const Vec2 g = geom::area_moments(x.polygon()).centroid_m; r.elastic.add_pair(c * outward_q, g, g, b1, b2); }"
   "text-euler-coriolis-euler|integrators/text_euler.cpp|text-euler's Coriolis by forward Euler instead of AB2 (eq 44)|1.5 * f_coriolis_.segment(w0, nw) -|1.0 * f_coriolis_.segment(w0, nw) - 0.0 *"
+  "dopri5-ignores-rtol|integrators/odeint_steppers.cpp|odeint-dopri5 ignores its rtol option (always 1e-10)|return std::make_unique<OdeintDopri5>(option_number(options, \"odeint-dopri5\", \"rtol\", 1e-10),|return std::make_unique<OdeintDopri5>(0.0 * option_number(options, \"odeint-dopri5\", \"rtol\", 1e-10) + 1e-10,"
   "sync-energy-noop|integrators/text_euler.cpp|text-euler's synchronised energy a no-op (Ω half a step behind q)|  return half_kick(dynamics, gyroscopic_, y, t, dt);|  return 0 * half_kick(dynamics, gyroscopic_, y, t, dt - dt);"
 )
 
