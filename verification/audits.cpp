@@ -318,6 +318,7 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
         for (std::size_t k = 0; k < row.errors.size(); ++k)
           row.pass = row.pass && row.errors[k] <= kClear * row.floors[k];
         row.observed_order = kNaN;
+        row.limit = kNaN;
         row.reason =
             "the stepper declares this flow exact: every error within 10 floors, 16 dt .. dt/4";
       } else {
@@ -510,6 +511,7 @@ std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
         row.dt_s = row.dts.front();
         row.value = row.values.front();
         row.observed_order = kNaN;
+        row.limit = kNaN;
         row.tested = true;
         row.pass = ok && overrun.empty();
         row.reason = "the stepper declares this flow exact: every value within 5 floors (" +
@@ -757,13 +759,15 @@ bool write_convergence(const std::vector<ConvergenceRow>& rows, const std::files
   bool all = true;
   std::ostringstream md;
   md << "# Convergence audit\n\nEvery row says what it tested (kind) and whether it could "
-        "(tested). order: the stepper's own dt range, levels min(2, 16^(1/p)) apart, the slope "
-        "of log(error) over the finest three levels 10 floors clear of the round-off floor must "
-        "reach the declared order − 0.2. exact: the stepper declares the case's flow exact; "
-        "every error within 10 floors from 16 dt to dt/4. non-smooth: the order the case limits "
-        "a stepper to (see the note), margin 0.4. tolerance: adaptive, no step cap, rtol 1e-2 .. "
-        "1e-10; the slope against rtol over four decades clear of the floor must lie in [0.7, "
-        "1.3]. A row that could not be tested fails. docs/verification.md \"Audits\".\n\n";
+        "(tested); a row that could not be tested fails. order: the stepper's own dt range, "
+        "levels 2 (order <= 2) or 4^(1/p) apart, the slope of log(error) over the finest four "
+        "levels 10 floors clear of the round-off floor must reach the declared order − 0.2 "
+        "(+0.125 per order above 4: 7.3 at order 8). exact: the stepper declares the case's flow "
+        "exact; every error within 10 floors from 16 dt to dt/4. non-smooth: the order the case "
+        "limits a stepper to, min(p, 2) − 0.4, against the model's own solution. tolerance: "
+        "adaptive, no step cap, rtol 1e-2 .. 1e-10 (atol 1e-6 rtol); the slope against rtol over "
+        "four decades clear of the floor must lie in [0.7, 1.3]. docs/verification.md "
+        "\"Audits\".\n\n";
   md << "| case | integrator | kind | declared | expected | observed | limit | tested | result | "
         "dt (or rtol) | error | floor | RHS/step | reason |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
