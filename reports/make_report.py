@@ -21,6 +21,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 try:
@@ -223,93 +224,388 @@ def plot_case(case, out_dir, run_dir):
     return path
 
 
+MARKERS = "osD^v<>pPXh*"
+
+
+def save_tight(fig, path, dpi):
+    """Save with the legends that sit outside the axes (kept out of tight_layout, so the axes
+    keep their size) inside the saved image."""
+    legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend()]
+    legends += [t for t in [getattr(fig, "_suptitle", None)] if t is not None]
+    fig.savefig(path, dpi=dpi, bbox_inches="tight", bbox_extra_artists=legends)
+    plt.close(fig)
+
+
+def log_log(ax):
+    """Log scales on both axes. matplotlib labels every minor tick of a short log axis and the
+    labels overlap: on the x axis only those at 2 and 5 times a power of ten are labelled, and
+    only while the axis spans at most two decades."""
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+
+    def minor(v, _pos):
+        lo, hi = ax.get_xlim()
+        if v <= 0 or lo <= 0 or np.log10(hi / lo) > 2.0:
+            return ""
+        m = v / 10 ** np.floor(np.log10(v) + 1e-9)
+        return f"{v:g}" if min(abs(m - 2), abs(m - 5)) < 1e-6 else ""
+
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.FuncFormatter(minor))
+
+
+def finite(values):
+    """A JSON list (null for non-finite) as a float array with NaN for the nulls."""
+    return np.array([np.nan if v is None else v for v in values], dtype=float)
+
+
+def verdict(r):
+    """A row's result as the plots and tables show it: an untested row never reads "pass"."""
+    if not r.get("tested", True):
+        return "NOT TESTED" + ("" if r["pass"] else ", FAIL")
+    return "pass" if r["pass"] else "FAIL"
+
+
+def stepper_colours(names):
+    """One colour and marker per stepper, the same in every panel of a figure (sorted names;
+    tab10 for up to ten steppers, tab20 beyond)."""
+    names = sorted(set(names))
+    n_col = 10 if len(names) <= 10 else 20
+    cmap = plt.get_cmap(f"tab{n_col}")
+    return ({n: cmap(k % n_col) for k, n in enumerate(names)},
+            {n: MARKERS[k % len(MARKERS)] for k, n in enumerate(names)})
+
+
+def limit_text(r):
+    """A row's limit: the slope it must reach, an adaptive row's band, or for an exact flow the
+    floors (every error within a few floors, no slope)."""
+    if r["kind"] == "exact":
+        return "the floors"
+    if r.get("limit_high") is not None:
+        return f"{fmt(r['limit'])}..{fmt(r['limit_high'])}"
+    return fmt(r.get("limit"))
+
+
+def conv_label(r, name):
+    """integrator (kind, observed X, limit Y, pass|FAIL|NOT TESTED)."""
+    return (f"{name} ({r['kind']}, observed {fmt(r['observed_order'])}, limit {limit_text(r)}, "
+            f"{verdict(r)})")
+
+
 def plot_convergence(rows, out_dir):
-    """Error vs dt (rtol for adaptive steppers), log-log, per integrator, with the declared
-    order's slope through the finest point; ERK tables share one grid figure."""
-    by = {}
+    """One figure per case: error (in the case's own error_unit) against the step.
+
+    A case's figure has up to three panels, only those with rows: the fixed-step steppers
+    against dt; the adaptive steppers against rtol (a separate panel, not a second axis: their
+    runs have no fixed dt, the tolerance is what the audit varies and fits the slope against);
+    the ERK tables of arkode-erk ("arkode-erk:TABLE") against dt, so the legends stay readable.
+    Each row is one line, labelled "integrator (kind, observed X, limit Y, pass|FAIL)" or "NOT
+    TESTED" for a row with tested == false (never "pass"); filled markers are the levels the
+    slope was fitted over (the row's `fitted`), hollow ones the others; the grey dashed lines
+    are each row's round-off floor per level (identical floors drawn once). A failing row is
+    drawn thicker and the panel title says FAIL. Errors that are exactly zero or null have no
+    place on a log axis and are left out (the table in convergence.md has them). Colours and
+    markers are per stepper (per table) and the same in every case's figure. Returns
+    [(title, path)].
+    """
+    by_case = {}
     for r in rows:
-        by.setdefault(r["integrator"], []).append(r)
+        by_case.setdefault(r["case"], []).append(r)
+    # Steppers and ERK tables are coloured apart (they never share a panel), so that neither
+    # runs out of the 20 colours.
+    colour, marker = stepper_colours(r["integrator"] for r in rows
+                                     if not r["integrator"].startswith("arkode-erk:"))
+    tables = stepper_colours(r["integrator"] for r in rows
+                             if r["integrator"].startswith("arkode-erk:"))
+    colour.update(tables[0])
+    marker.update(tables[1])
     plots = []
-    steppers = [k for k in by if not k.startswith("arkode-erk:")]
-    tables = [k for k in by if k.startswith("arkode-erk:")]
 
-    colours = [plt.get_cmap("tab20")(k) for k in range(20)]
-    case_names = sorted({r["case"] for r in rows})
-    colour_of = {c: colours[k % len(colours)] for k, c in enumerate(case_names)}
-
-    def anchor(r, x, errs):
-        """The pair of errors the observed order was measured from (the audit's finest pair above
-        its floor), so the declared slope is drawn where the order was tested."""
-        obs = r["observed_order"]
-        for k in range(len(errs) - 1, 0, -1):
-            if errs[k] > 0 and errs[k - 1] > 0 and obs is not None:
-                o = np.log(errs[k - 1] / errs[k]) / np.log(x[k - 1] / x[k])
-                if abs(o - obs) < 1e-9 * max(1.0, abs(obs)):
-                    return k
-        return None
-
-    def panel(ax, name, rs, legend=True, title_size=9):
-        n = 0
-        failed = False
-        for r in rs:
-            errs = np.array([np.nan if e is None else e for e in r["errors"]], dtype=float)
-            x = np.array(r["tolerances"] if r["adaptive"] else r["dts"], dtype=float)
-            ok = np.isfinite(errs) & (errs > 0)
-            if ok.sum() < 2:
-                continue
-            c = colour_of[r["case"]]
-            n += 1
-            failed = failed or not r["pass"]
-            lab = f"{r['case']} ({'pass' if r['pass'] else 'FAIL'}, obs {fmt(r['observed_order'])})"
-            ax.loglog(x[ok], errs[ok], "o-" if r["pass"] else "x-", color=c, ms=3, label=lab)
-            k = anchor(r, x, errs) if r["smooth"] and not r["adaptive"] else None
-            if k is not None:
-                # The declared order's slope through the measured pair, drawn a factor 3 below
-                # it over the whole dt range so that it stays visible where the data follow it.
-                p = r["declared_order"]
-                xs = np.array([x[-1], x[0]])
-                ax.loglog(xs, errs[k] / 3.0 * (xs / x[k]) ** p, ":", color=c, lw=1.2)
-        ax.set_title(name + (" — FAIL" if failed else ""), fontsize=title_size,
-                     color="red" if failed else "black")
-        ax.set_xlabel("rtol" if rs and rs[0]["adaptive"] else "dt (s)")
-        ax.set_ylabel("error (case units)")
+    def panel(ax, rs, adaptive, short):
+        floors_drawn = set()
+        failed = 0
+        for r in sorted(rs, key=lambda r: r["integrator"]):
+            name = r["integrator"]
+            label_name = name.split(":", 1)[1].replace("ARKODE_", "") if short else name
+            x = finite(r["tolerances"] if adaptive else r["dts"])
+            errs = finite(r["errors"])
+            ok = np.isfinite(errs) & (errs > 0) & np.isfinite(x)
+            fit = np.zeros(len(errs), dtype=bool)
+            for k in r.get("fitted", []):
+                if 0 <= k < len(fit):
+                    fit[k] = True
+            c, m = colour[name], marker[name]
+            bad = not r["pass"]
+            failed += bad
+            ls = ":" if not r.get("tested", True) else "-"
+            lw = 2.2 if bad else 1.0
+            ax.plot(x[ok], errs[ok], ls=ls, lw=lw, color=c, marker=m, ms=5, mfc="none", mec=c,
+                    label=conv_label(r, label_name), zorder=4 if bad else 2)
+            sel = ok & fit
+            if sel.any():
+                ax.plot(x[sel], errs[sel], ls="none", marker=m, ms=5, mfc=c, mec=c)
+            fl = finite(r.get("floors", []))
+            if len(fl) == len(x):
+                good = np.isfinite(fl) & (fl > 0) & np.isfinite(x)
+                key = (tuple(x[good]), tuple(fl[good]))
+                if good.sum() and key not in floors_drawn:
+                    floors_drawn.add(key)
+                    ax.plot(x[good], fl[good], ls="--", lw=0.8, color="0.55", zorder=0)
+        log_log(ax)
         ax.grid(alpha=0.3, which="both")
-        if n and legend:
-            ax.legend(fontsize=6)
+        ax.set_xlabel("rtol (no step cap)" if adaptive else "dt (s)")
+        unit = rs[0]["error_unit"]
+        ax.set_ylabel(f"error ({unit})")
+        what = ("adaptive steppers: error vs rtol" if adaptive else
+                "ERK tables (arkode-erk)" if short else "fixed-step steppers")
+        ax.set_title(what + (f" — {failed} FAIL" if failed else ""), fontsize=9,
+                     color="red" if failed else "black")
+        # Below the axes, outside the layout: save_tight makes room for it.
+        ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=1,
+                  frameon=False).set_in_layout(False)
 
-    for name in steppers:
-        fig, ax = plt.subplots(figsize=(8, 5.5))
-        kind = ("error vs rtol" if by[name][0]["adaptive"]
-                else "dotted: the declared slope, ×1/3 below the measured pair")
-        orders = "/".join(str(o) for o in sorted({r["declared_order"] for r in by[name]}))
-        panel(ax, f"{name}: declared order {orders} per row ({kind})", by[name])
-        fig.tight_layout()
-        path = os.path.join(out_dir, f"convergence-{name}.png")
-        fig.savefig(path, dpi=80)
-        plt.close(fig)
-        plots.append((name, path))
-    if tables:
-        cols = 5
-        nrows = (len(tables) + cols - 1) // cols
-        fig, axes = plt.subplots(nrows, cols, figsize=(4 * cols, 3.2 * nrows + 1.2),
-                                 squeeze=False)
-        for k, name in enumerate(tables):
-            short = name.split(":", 1)[1].replace("ARKODE_", "")
-            orders = "/".join(str(o) for o in sorted({r["declared_order"] for r in by[name]}))
-            panel(axes[k // cols][k % cols], f"{short} (p = {orders})",
-                  by[name], legend=False, title_size=8)
-        for k in range(len(tables), nrows * cols):
-            axes[k // cols][k % cols].axis("off")
-        handles = [plt.Line2D([], [], color=colour_of[c], marker="o", ms=3) for c in case_names]
-        fig.legend(handles, case_names, loc="lower center", ncol=5, fontsize=8)
-        fig.suptitle("arkode-erk, every ERK table: error vs dt (dotted: the declared slope through "
-                     "the pair the order was measured from, shifted down ×1/3; x: a failing row)", fontsize=10)
-        fig.tight_layout(rect=(0, 0.08, 1, 0.97))
-        path = os.path.join(out_dir, "convergence-arkode-erk-tables.png")
-        fig.savefig(path, dpi=70)
-        plt.close(fig)
-        plots.append(("arkode-erk tables", path))
+    for case in sorted(by_case):
+        rs = by_case[case]
+        groups = [(g, a, s) for g, a, s in [
+            ([r for r in rs if not r["adaptive"] and not r["integrator"].startswith("arkode-erk:")],
+             False, False),
+            ([r for r in rs if r["adaptive"]], True, False),
+            ([r for r in rs if not r["adaptive"] and r["integrator"].startswith("arkode-erk:")],
+             False, True)] if g]
+        units = sorted({r["error_unit"] for r in rs})
+        widths = [0.8 if a else 1.0 for _, a, _ in groups]
+        fig, axes = plt.subplots(1, len(groups), figsize=(6.2 * sum(widths), 5.0),
+                                 squeeze=False, gridspec_kw={"width_ratios": widths})
+        for ax, (g, a, s) in zip(axes[0], groups):
+            panel(ax, g, a, s)
+        ref = sorted({r.get("reference", "") for r in rs} - {""})
+        kinds = sorted({r["kind"] for r in rs})
+        fails = sum(1 for r in rs if not r["pass"])
+        untested = sum(1 for r in rs if not r.get("tested", True))
+        fig.suptitle(f"{case}: {len(rs)} rows ({', '.join(kinds)}), {fails} failed, {untested} "
+                     f"not tested; error in {', '.join(units)} against the "
+                     f"{' / '.join(ref) or 'reference'} solution\nfilled markers: the levels the "
+                     "slope was fitted over; hollow: the others; grey dashed: the round-off floor "
+                     "per level; dotted line: a row not tested; thick line: a failing row",
+                     fontsize=9, color="red" if fails else "black")
+        path = os.path.join(out_dir, f"convergence-{case}.png")
+        fig.tight_layout(rect=(0, 0, 1, 0.93))
+        save_tight(fig, path, 80)
+        plots.append((case, path))
     return plots
+
+
+def plot_work_precision(entries, out_dir):
+    """Work–precision, one panel per smooth case: RHS evaluations of the whole run (x, log)
+    against its error (y, log, the case's own unit) for the adaptive steppers (one point per
+    rtol, 1e-2 .. 1e-10, no step cap) and fixed-step RK4 (odeint-rk4, one point per dt level),
+    from work_precision.json (the audit's own runs). Lower left is better: fewer evaluations for
+    the same error. Each line's first and last point are labelled with their rtol or dt. Returns
+    [(title, path)], empty when there are no entries."""
+    by_case = {}
+    for e in entries:
+        by_case.setdefault(e["case"], []).append(e)
+    if not by_case:
+        return []
+    colour, marker = stepper_colours(e["integrator"] for e in entries)
+    cases = sorted(by_case)
+    cols = min(4, len(cases))
+    nrows = (len(cases) + cols - 1) // cols
+    fig, axes = plt.subplots(nrows, cols, figsize=(4.6 * cols, 3.6 * nrows + 0.8), squeeze=False)
+    for k, case in enumerate(cases):
+        ax = axes[k // cols][k % cols]
+        for e in sorted(by_case[case], key=lambda e: e["integrator"]):
+            pts = e["points"]
+            n = np.array([p["rhs_evaluations"] for p in pts], dtype=float)
+            err = finite([p["error"] for p in pts])
+            ok = np.isfinite(err) & (err > 0) & (n > 0)
+            if not ok.any():
+                continue
+            name = e["integrator"]
+            ax.plot(n[ok], err[ok], "-", marker=marker[name], ms=4, color=colour[name],
+                    label=name)
+            idx = np.flatnonzero(ok)
+            for j in (idx[0], idx[-1]):
+                p = pts[j]
+                text = f"rtol {p['rtol']:g}" if "rtol" in p else f"dt {p.get('dt_s', 0):.3g} s"
+                ax.annotate(text, (n[j], err[j]), fontsize=6, color=colour[name],
+                            xytext=(3, 3), textcoords="offset points")
+        log_log(ax)
+        ax.grid(alpha=0.3, which="both")
+        ax.set_title(case, fontsize=9)
+        ax.set_xlabel("RHS evaluations")
+        ax.set_ylabel(f"error ({by_case[case][0]['error_unit']})")
+        ax.legend(fontsize=6.5, loc="best")
+    for k in range(len(cases), nrows * cols):
+        axes[k // cols][k % cols].axis("off")
+    none = ("" if any("rtol" in p for e in entries for p in e["points"])
+            else " (this audit ran no adaptive stepper)")
+    fig.suptitle("Work–precision per smooth case: RHS evaluations against error, adaptive "
+                 "steppers (rtol, no step cap) and fixed-step RK4 (dt levels); lower left is "
+                 f"cheaper for the same error{none}", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    path = os.path.join(out_dir, "work-precision.png")
+    fig.savefig(path, dpi=75)
+    plt.close(fig)
+    return [("work–precision", path)]
+
+
+def plot_boundedness(rows, out_dir):
+    """The energy audit's long-horizon rows: relative energy drift after 50/100/200 periods
+    (checkpoint_periods, checkpoint_drift) per stepper, log-log, one panel per Hamiltonian case.
+    A bounded stepper is flat, a secular one grows like the periods (the black dotted guide has
+    slope 1); each line is labelled with its classification and result. Steppers whose drifts
+    coincide (the leapfrog family, the RK4 family on these cases) are told apart by width: the
+    first of them in the legend is drawn widest. A drift of 1 or more, or a null one (the run blew up or stopped), is not drawn:
+    those rows are listed in the panel. Returns [(title, path)], empty without boundedness rows.
+    """
+    rows = [r for r in rows if r["kind"] == "boundedness"]
+    by_case = {}
+    for r in rows:
+        by_case.setdefault(r["case"], []).append(r)
+    if not by_case:
+        return []
+    colour, marker = stepper_colours(r["integrator"] for r in rows)
+    cases = sorted(by_case)
+    fig, axes = plt.subplots(1, len(cases), figsize=(6.0 * len(cases), 4.6), squeeze=False)
+    for ax, case in zip(axes[0], cases):
+        lost = []
+        lines = []
+        for r in sorted(by_case[case], key=lambda r: r["integrator"]):
+            name = r["integrator"]
+            x = finite(r["checkpoint_periods"])
+            y = finite(r["checkpoint_drift"])
+            ok = np.isfinite(y) & (y > 0) & (y < 1) & np.isfinite(x)
+            label = f"{name} ({r['classification'] or 'n/a'}, {verdict(r)})"
+            if not ok.all() or not len(ok):
+                lost.append(f"{name} ({r['classification'] or 'n/a'}, {verdict(r)}): drift "
+                            + " / ".join(fmt(v) for v in r["checkpoint_drift"]))
+            if ok.any():
+                lines.append((r, x, y, ok, label))
+        # Lines that coincide within 2 % at every checkpoint form a group; within a group the
+        # first is drawn widest so each member stays visible.
+        group = []
+        for j, (_, _, y, ok, _) in enumerate(lines):
+            g = j
+            for i in range(j):
+                yi, oki = lines[i][2], lines[i][3]
+                if np.array_equal(ok, oki) and np.all(np.abs(y[ok] / yi[ok] - 1) < 0.02):
+                    g = group[i]
+                    break
+            group.append(g)
+        drawn = []
+        for j, (r, x, y, ok, label) in enumerate(lines):
+            size = group.count(group[j])
+            rank = group[:j].count(group[j])
+            name = r["integrator"]
+            lw = 1.2 + 1.8 * (size - 1 - rank) + (1.0 if not r["pass"] else 0.0)
+            ax.plot(x[ok], y[ok], "-", color=colour[name], marker=marker[name],
+                    ms=4.0 + 2.0 * (size - 1 - rank), lw=lw, label=label)
+            drawn.append(y[ok][0] if ok[0] else np.nan)
+        log_log(ax)
+        base = np.nanmedian(drawn) if np.any(np.isfinite(drawn)) else np.nan
+        if np.isfinite(base):
+            # The guide for secular (linear) growth, a factor 2 below the median drift at 50.
+            xs = np.array([50.0, 200.0])
+            ax.plot(xs, 0.5 * base * xs / 50.0, ":", color="k", lw=1.5,
+                    label="∝ periods (secular growth)")
+        if lost:
+            ax.text(0.02, 0.98, "not drawn (drift ≥ 1 or none):\n" + "\n".join(lost),
+                    transform=ax.transAxes, va="top", fontsize=7, color="red")
+        fails = sum(1 for r in by_case[case] if not r["pass"])
+        ax.set_title(case + (f" — {fails} FAIL" if fails else ""), fontsize=9,
+                     color="red" if fails else "black")
+        ax.set_xlabel("periods")
+        ax.set_ylabel("relative energy drift")
+        ax.set_xticks([50, 100, 200])
+        ax.set_xticklabels(["50", "100", "200"])
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.12),
+                  frameon=False).set_in_layout(False)
+    fig.suptitle("Energy audit, boundedness on the Hamiltonian cases: drift after 50/100/200 "
+                 "periods at the stepper's coarsest in-range dt; bounded: grows at most 1.25x "
+                 "from 50 to 200 periods (a symplectic stepper must be)", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    path = os.path.join(out_dir, "energy-boundedness.png")
+    save_tight(fig, path, 80)
+    return [("boundedness", path)]
+
+
+def plot_energy_levels(rows, kind, out_dir):
+    """The energy audit's per-level rows of one kind ("drift": relative drift of the total
+    energy on the conservative cases; "budget": budget residual relative to the largest term on
+    the dissipative ones): value against dt per stepper, log-log, one panel per case, one colour
+    per stepper (the legend below is shared). Filled markers: the levels the order was fitted
+    over; hollow: the other levels (tested against the fit, floor, pre-asymptotic); crosses:
+    "unstable (as predicted)", a blow-up the stepper's declared stability predicts; red stars:
+    "blew up", one it does not (which fails). Values above 10 (and null ones, a non-finite or
+    stopped run) are drawn at 10 with an upward triangle. A zero value has no place on the log
+    axis and is left out. Returns [(title, path)], empty without rows of that kind."""
+    rows = [r for r in rows if r["kind"] == kind and r.get("dts")]
+    by_case = {}
+    for r in rows:
+        by_case.setdefault(r["case"], []).append(r)
+    if not by_case:
+        return []
+    colour, _ = stepper_colours(r["integrator"] for r in rows)
+    clip = 10.0
+    cases = sorted(by_case)
+    cols = min(4, len(cases))
+    nrows = (len(cases) + cols - 1) // cols
+    fig, axes = plt.subplots(nrows, cols, figsize=(4.6 * cols, 3.6 * nrows + 0.6), squeeze=False)
+    for k, case in enumerate(cases):
+        ax = axes[k // cols][k % cols]
+        failing = []
+        for r in sorted(by_case[case], key=lambda r: r["integrator"]):
+            name, c = r["integrator"], colour[r["integrator"]]
+            x = finite(r["dts"])
+            v = finite(r["values"])
+            status = list(r.get("level_status", [])) + [""] * len(v)
+            clipped = ~np.isfinite(v) | (v > clip)
+            y = np.where(clipped, clip, v)
+            ok = (y > 0) & np.isfinite(x)
+            if not r["pass"]:
+                failing.append(name)
+            ax.plot(x[ok], y[ok], "-", color=c, lw=2.8 if not r["pass"] else 1.0,
+                    zorder=4 if not r["pass"] else 2)
+            fit = set(r.get("fitted", []))
+            for j in np.flatnonzero(ok):
+                s = status[j]
+                if s == "blew up":
+                    ax.plot(x[j], y[j], "*", color="red", ms=10, zorder=5)
+                elif s.startswith("unstable"):
+                    ax.plot(x[j], y[j], "x", color=c, ms=6, mew=1.5)
+                elif clipped[j]:
+                    ax.plot(x[j], y[j], "^", color=c, ms=6, mfc="none")
+                else:
+                    ax.plot(x[j], y[j], "o", color=c, ms=4.5, mfc=c if j in fit else "none")
+        log_log(ax)
+        ax.grid(alpha=0.3, which="both")
+        ax.set_xlabel("dt (s)")
+        ax.set_ylabel("relative drift" if kind == "drift" else "residual / largest term")
+        ax.set_title(case + (f" — FAIL: {', '.join(failing)}" if failing else ""), fontsize=8,
+                     color="red" if failing else "black")
+    for k in range(len(cases), nrows * cols):
+        axes[k // cols][k % cols].axis("off")
+    names = sorted(colour)
+    handles = [plt.Line2D([], [], color=colour[n], marker="o", ms=4) for n in names]
+    handles += [plt.Line2D([], [], ls="none", color="k", marker="o", ms=4.5),
+                plt.Line2D([], [], ls="none", color="k", marker="o", ms=4.5, mfc="none"),
+                plt.Line2D([], [], ls="none", color="k", marker="x", ms=6, mew=1.5),
+                plt.Line2D([], [], ls="none", color="red", marker="*", ms=10),
+                plt.Line2D([], [], ls="none", color="k", marker="^", ms=6, mfc="none")]
+    labels = names + ["fitted level", "other level (against the fit, floor, pre-asymptotic)",
+                      "unstable (as predicted)", "blew up (not predicted: FAIL)",
+                      f"above {clip:g} or non-finite (drawn at {clip:g})"]
+    fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=6,
+               fontsize=7.5, frameon=False).set_in_layout(False)
+    what = ("relative drift of the total energy on the conservative cases" if kind == "drift"
+            else "budget residual relative to the largest term on the dissipative cases")
+    fig.suptitle(f"Energy audit, {kind} rows: {what}, per level from the stepper's own dt; "
+                 "thick line: a failing row", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    path = os.path.join(out_dir, f"energy-{kind}.png")
+    save_tight(fig, path, 75)
+    return [(kind, path)]
 
 
 def h5_provenance(run_dir, cases):
@@ -356,23 +652,31 @@ def main(argv):
         with open(conv_file) as f:
             conv_rows = json.load(f)
     conv_plots = plot_convergence(conv_rows, plot_dir)
+    wp_file = os.path.join(out, "work_precision.json")
+    wp_plots = []
+    if os.path.exists(wp_file):  # older audit outputs have none
+        with open(wp_file) as f:
+            wp_plots = plot_work_precision(json.load(f), plot_dir)
     energy_rows = []
     energy_file = os.path.join(out, "energy.json")
     if os.path.exists(energy_file):
         with open(energy_file) as f:
             energy_rows = json.load(f)
+    energy_plots = (plot_boundedness(energy_rows, plot_dir)
+                    + plot_energy_levels(energy_rows, "drift", plot_dir)
+                    + plot_energy_levels(energy_rows, "budget", plot_dir))
 
     rel = lambda p: os.path.relpath(p, out)  # noqa: E731
-    verdict = "PASS" if summary["pass"] else "FAIL"
+    overall = "PASS" if summary["pass"] else "FAIL"
     md, h = [], []
-    md.append(f"# QuSI-DEM suite report ({summary['tier']} tier): {verdict}\n")
+    md.append(f"# QuSI-DEM suite report ({summary['tier']} tier): {overall}\n")
     h.append("<!DOCTYPE html><html><head><meta charset='utf-8'><title>QuSI-DEM suite report</title>"
              "<style>body{font-family:sans-serif;max-width:1400px;margin:auto}"
              "table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #ccc;"
              "padding:2px 6px;vertical-align:top}.pass{color:#080}.fail{color:#c00;"
              "font-weight:bold}img{max-width:100%}</style></head><body>")
     h.append(f"<h1>QuSI-DEM suite report ({summary['tier']} tier): "
-             f"<span class='{'pass' if summary['pass'] else 'fail'}'>{verdict}</span></h1>")
+             f"<span class='{'pass' if summary['pass'] else 'fail'}'>{overall}</span></h1>")
 
     # Provenance.
     prov_rows = [("qusi --version", prov["version_line"]), ("code version", prov["code_version"]),
@@ -515,42 +819,126 @@ def main(argv):
         md.append(m)
         h.append(hh)
 
+    def result_cell(r):
+        """pass, FAIL, or n/t for an untested row that passes by a documented reason."""
+        if not r["pass"]:
+            return "**FAIL**", "<td class='fail'>FAIL</td>"
+        if not r.get("tested", True):
+            return "n/t", "<td>n/t</td>"
+        return "pass", "<td class='pass'>pass</td>"
+
+    def kind_counts(rows):
+        """Rows, tested, not tested and failed per kind, as Markdown and HTML tables."""
+        kinds = sorted({r["kind"] for r in rows})
+        mdl = ["| kind | rows | tested | not tested | failed |", "|---|---|---|---|---|"]
+        hl = ["<table><tr><th>kind</th><th>rows</th><th>tested</th><th>not tested</th>"
+              "<th>failed</th></tr>"]
+        for k in kinds + ["all"]:
+            rs = [r for r in rows if k == "all" or r["kind"] == k]
+            t = sum(1 for r in rs if r.get("tested", True))
+            f = sum(1 for r in rs if not r["pass"])
+            mdl.append(f"| {k} | {len(rs)} | {t} | {len(rs) - t} | {f if f == 0 else f'**{f}**'} |")
+            hl.append(f"<tr><td>{k}</td><td>{len(rs)}</td><td>{t}</td><td>{len(rs) - t}</td>"
+                      f"<td class='{'pass' if f == 0 else 'fail'}'>{f}</td></tr>")
+        hl.append("</table>")
+        return "\n".join(mdl) + "\n", "".join(hl)
+
+    def row_list(rows, title):
+        """The failing (or untested) rows with their reason and note."""
+        if not rows:
+            return
+        md.append(f"{title}:\n")
+        h.append(f"<p>{html.escape(title)}:</p><ul>")
+        for r in rows:
+            why = r["reason"] + (f" ({r['note']})" if r.get("note") else "")
+            obs = (f"observed {fmt(r.get('observed_order'))}, limit {limit_text(r)}"
+                   if r["kind"] != "boundedness" else f"{r.get('classification', '')}")
+            md.append(f"- **{verdict(r)}** {cell(r['case'])} {cell(r['integrator'])} "
+                      f"({r['kind']}, {obs}): {cell(why)}")
+            h.append(f"<li><span class='{'pass' if r['pass'] else 'fail'}'>"
+                     f"{html.escape(verdict(r))}</span> {html.escape(r['case'])} "
+                     f"{html.escape(r['integrator'])} ({r['kind']}, {html.escape(obs)}): "
+                     f"{html.escape(why)}</li>")
+        md.append("")
+        h.append("</ul>")
+
+    def images(plots, what):
+        for name, path in plots:
+            md.append(f"![{what} {name}]({rel(path)})\n")
+            h.append(f"<h4>{html.escape(name)}</h4><img src='{rel(path)}' "
+                     f"alt='{html.escape(what)} {html.escape(name)}'>")
+
     a = summary["audits"]["convergence"]
-    intro = (f"Each analytic case at dt, dt/2, dt/4, dt/8 (adaptive steppers: rtol), error against "
-             f"the exact reference; {a['rows']} rows, {a['failed']} failed"
-             f"{' (quick mode)' if a['quick'] else ''}. Table: convergence.md.")
+    intro = (f"Every row says what it tested (kind) and whether it could (tested): order (the "
+             f"slope of the error against dt over the fitted levels must reach the declared "
+             f"order − margin), exact (a flow the stepper declares exact: every error at the "
+             f"floor), non-smooth (contact onset: the order the case limits a stepper to), "
+             f"tolerance (adaptive steppers, no step cap: the slope of the error against rtol "
+             f"must lie in its band). {a['rows']} rows over "
+             f"{len({r['case'] for r in conv_rows})} cases, {a['failed']} failed"
+             f"{' (quick mode)' if a['quick'] else ''}. Table: convergence.md; "
+             f"docs/verification.md \"Audits\".")
     md.append(f"<a id=\"convergence-audit\"></a>\n\n## Convergence audit\n\n{intro}\n")
     h.append(f"<h2 id='convergence-audit'>Convergence audit</h2><p>{html.escape(intro)} "
              "<a href='convergence.md'>convergence.md</a></p>")
-    failing = [r for r in conv_rows if not r["pass"]]
-    for r in failing:
-        md.append(f"- **FAIL** {r['case']} {r['integrator']}: observed {fmt(r['observed_order'])}, "
-                  f"declared {r['declared_order']} ({r['note']})")
-        h.append(f"<p class='fail'>FAIL {html.escape(r['case'])} {html.escape(r['integrator'])}: "
-                 f"observed {fmt(r['observed_order'])}, declared {r['declared_order']}</p>")
-    for name, path in conv_plots:
-        md.append(f"![convergence {name}]({rel(path)})\n")
-        h.append(f"<h4>{html.escape(name)}</h4><img src='{rel(path)}' alt='convergence {name}'>")
+    if conv_rows:
+        m, hh = kind_counts(conv_rows)
+        md.append(m)
+        h.append(hh)
+        row_list([r for r in conv_rows if not r["pass"]], "Failing rows")
+        row_list([r for r in conv_rows if r["pass"] and not r.get("tested", True)],
+                 "Rows not tested (passing by a documented reason)")
+    images(conv_plots, "convergence")
+    if wp_plots:
+        md.append("### Work–precision\n\nRHS evaluations against error per smooth case "
+                  "(work_precision.json; the table is at the end of convergence.md).\n")
+        h.append("<h3>Work–precision</h3><p>RHS evaluations against error per smooth case "
+                 "(work_precision.json; the table is at the end of convergence.md).</p>")
+        images(wp_plots, "work–precision")
 
     a = summary["audits"]["energy"]
-    intro = (f"Conservative cases: relative drift of the total energy; dissipative cases: budget "
-             f"residual relative to the largest term; {a['rows']} rows, {a['failed']} failed"
+    intro = (f"drift: conservative cases, relative drift of the total energy; budget: "
+             f"dissipative cases, budget residual relative to the largest term; both at five "
+             f"levels from the stepper's own dt, each classified (tested, floor, "
+             f"pre-asymptotic, unstable as predicted, blew up). exact: a flow the stepper "
+             f"declares exact. boundedness: Hamiltonian cases, drift after 50/100/200 periods, "
+             f"bounded or secular. {a['rows']} rows, {a['failed']} failed"
              f"{' (quick mode)' if a['quick'] else ''}. Table: energy.md.")
     md.append(f"<a id=\"energy-audit\"></a>\n\n## Energy audit\n\n{intro}\n")
     h.append(f"<h2 id='energy-audit'>Energy audit</h2><p>{html.escape(intro)} "
              "<a href='energy.md'>energy.md</a></p>")
     if energy_rows:
-        h.append("<table><tr><th>case</th><th>integrator</th><th>kind</th><th>value</th>"
-                 "<th>result</th><th>note</th></tr>")
-        md.append("| case | integrator | kind | value | result |\n|---|---|---|---|---|")
+        m, hh = kind_counts(energy_rows)
+        md.append(m)
+        h.append(hh)
+        bounded = [r for r in energy_rows if r["kind"] == "boundedness"]
+        if bounded:
+            cls = {}
+            for r in bounded:
+                cls[r["classification"] or "n/a"] = cls.get(r["classification"] or "n/a", 0) + 1
+            text = ("Boundedness rows by classification: "
+                    + ", ".join(f"{k} {v}" for k, v in sorted(cls.items())) + ".")
+            md.append(text + "\n")
+            h.append(f"<p>{html.escape(text)}</p>")
+        row_list([r for r in energy_rows if not r["pass"]], "Failing rows")
+        row_list([r for r in energy_rows if r["pass"] and not r.get("tested", True)],
+                 "Rows not tested (passing by a documented reason)")
+        images(energy_plots, "energy audit")
+        h.append("<table><tr><th>case</th><th>integrator</th><th>kind</th><th>classification"
+                 "</th><th>value</th><th>tested</th><th>result</th><th>reason</th></tr>")
+        md.append("| case | integrator | kind | classification | value | tested | result |\n"
+                  "|---|---|---|---|---|---|---|")
         for r in energy_rows:
-            kind = "drift" if r["conservative"] else "budget"
-            md.append(f"| {r['case']} | {r['integrator']} | {kind} | {fmt(r['value'])} | "
-                      f"{status(r['pass'])} |")
+            res_md, res_h = result_cell(r)
+            tested = "yes" if r.get("tested", True) else "n/t"
+            cls = r.get("classification") or ""
+            md.append(f"| {r['case']} | {r['integrator']} | {r['kind']} | {cls} | "
+                      f"{fmt(r['value'])} | {tested} | {res_md} |")
+            why = r["reason"] + (f" — {r['note']}" if r.get("note") else "")
             h.append(f"<tr><td>{html.escape(r['case'])}</td><td>{html.escape(r['integrator'])}"
-                     f"</td><td>{kind}</td><td>{fmt(r['value'])}</td><td class="
-                     f"'{'pass' if r['pass'] else 'fail'}'>{'pass' if r['pass'] else 'FAIL'}</td>"
-                     f"<td>{html.escape(r['note'])}</td></tr>")
+                     f"</td><td>{r['kind']}</td><td>{html.escape(cls)}</td>"
+                     f"<td>{fmt(r['value'])}</td><td>{tested}</td>{res_h}"
+                     f"<td>{html.escape(why)}</td></tr>")
         h.append("</table>")
         md.append("")
 
