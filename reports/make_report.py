@@ -16,6 +16,7 @@ import html
 import json
 import os
 import sys
+import textwrap
 
 import matplotlib
 
@@ -253,6 +254,24 @@ def log_log(ax):
     ax.xaxis.set_minor_formatter(matplotlib.ticker.FuncFormatter(minor))
 
 
+def overlap_widths(curves):
+    """For each (x, y) curve, how many curves drawn after it coincide with it (same points, y
+    within 2 %): the first of a coinciding group is drawn widest, so that each member stays
+    visible. Returns one integer per curve, 0 for the last (or only) member of its group."""
+    group = []
+    for j, (xj, yj) in enumerate(curves):
+        g = j
+        for i in range(j):
+            xi, yi = curves[i]
+            okj, oki = np.isfinite(yj) & (yj > 0), np.isfinite(yi) & (yi > 0)
+            if (len(xi) == len(xj) and np.allclose(xi, xj) and np.array_equal(okj, oki)
+                    and okj.any() and np.all(np.abs(yj[okj] / yi[okj] - 1) < 0.02)):
+                g = group[i]
+                break
+        group.append(g)
+    return [group[j + 1:].count(group[j]) for j in range(len(group))]
+
+
 def finite(values):
     """A JSON list (null for non-finite) as a float array with NaN for the nulls."""
     return np.array([np.nan if v is None else v for v in values], dtype=float)
@@ -381,11 +400,14 @@ def plot_convergence(rows, out_dir):
         kinds = sorted({r["kind"] for r in rs})
         fails = sum(1 for r in rs if not r["pass"])
         untested = sum(1 for r in rs if not r.get("tested", True))
-        fig.suptitle(f"{case}: {len(rs)} rows ({', '.join(kinds)}), {fails} failed, {untested} "
-                     f"not tested; error in {', '.join(units)} against the "
-                     f"{' / '.join(ref) or 'reference'} solution\nfilled markers: the levels the "
-                     "slope was fitted over; hollow: the others; grey dashed: the round-off floor "
-                     "per level; dotted line: a row not tested; thick line: a failing row",
+        head = (f"{case}: {len(rs)} rows ({', '.join(kinds)}), {fails} failed, {untested} not "
+                f"tested; error in {', '.join(units)} against the "
+                f"{' / '.join(ref) or 'reference'} solution")
+        key = ("filled markers: the levels the slope was fitted over; hollow: the others; grey "
+               "dashed: the round-off floor per level; dotted line: a row not tested; thick "
+               "line: a failing row")
+        chars = int(15 * 6.2 * sum(widths))  # about 15 characters per inch at this size
+        fig.suptitle("\n".join(textwrap.wrap(head, chars) + textwrap.wrap(key, chars)),
                      fontsize=9, color="red" if fails else "black")
         path = os.path.join(out_dir, f"convergence-{case}.png")
         fig.tight_layout(rect=(0, 0, 1, 0.93))
@@ -481,25 +503,13 @@ def plot_boundedness(rows, out_dir):
                             + " / ".join(fmt(v) for v in r["checkpoint_drift"]))
             if ok.any():
                 lines.append((r, x, y, ok, label))
-        # Lines that coincide within 2 % at every checkpoint form a group; within a group the
-        # first is drawn widest so each member stays visible.
-        group = []
-        for j, (_, _, y, ok, _) in enumerate(lines):
-            g = j
-            for i in range(j):
-                yi, oki = lines[i][2], lines[i][3]
-                if np.array_equal(ok, oki) and np.all(np.abs(y[ok] / yi[ok] - 1) < 0.02):
-                    g = group[i]
-                    break
-            group.append(g)
+        wider = overlap_widths([(x, np.where(ok, y, np.nan)) for _, x, y, ok, _ in lines])
         drawn = []
-        for j, (r, x, y, ok, label) in enumerate(lines):
-            size = group.count(group[j])
-            rank = group[:j].count(group[j])
+        for (r, x, y, ok, label), w in zip(lines, wider):
             name = r["integrator"]
-            lw = 1.2 + 1.8 * (size - 1 - rank) + (1.0 if not r["pass"] else 0.0)
-            ax.plot(x[ok], y[ok], "-", color=colour[name], marker=marker[name],
-                    ms=4.0 + 2.0 * (size - 1 - rank), lw=lw, label=label)
+            lw = 1.2 + 1.8 * w + (1.0 if not r["pass"] else 0.0)
+            ax.plot(x[ok], y[ok], "-", color=colour[name], marker=marker[name], ms=4.0 + 2.0 * w,
+                    lw=lw, label=label)
             drawn.append(y[ok][0] if ok[0] else np.nan)
         log_log(ax)
         base = np.nanmedian(drawn) if np.any(np.isfinite(drawn)) else np.nan
@@ -534,7 +544,8 @@ def plot_energy_levels(rows, kind, out_dir):
     """The energy audit's per-level rows of one kind ("drift": relative drift of the total
     energy on the conservative cases; "budget": budget residual relative to the largest term on
     the dissipative ones): value against dt per stepper, log-log, one panel per case, one colour
-    per stepper (the legend below is shared). Filled markers: the levels the order was fitted
+    per stepper (the legend below is shared; steppers whose values coincide are told apart by
+    width, the first in the legend widest). Filled markers: the levels the order was fitted
     over; hollow: the other levels (tested against the fit, floor, pre-asymptotic); crosses:
     "unstable (as predicted)", a blow-up the stepper's declared stability predicts; red stars:
     "blew up", one it does not (which fails). Values above 10 (and null ones, a non-finite or
@@ -555,29 +566,33 @@ def plot_energy_levels(rows, kind, out_dir):
     for k, case in enumerate(cases):
         ax = axes[k // cols][k % cols]
         failing = []
-        for r in sorted(by_case[case], key=lambda r: r["integrator"]):
+        rs = sorted(by_case[case], key=lambda r: r["integrator"])
+        curves = []
+        for r in rs:
+            v = finite(r["values"])
+            curves.append((finite(r["dts"]), np.where(~np.isfinite(v) | (v > clip), clip, v)))
+        for r, (x, y), w in zip(rs, curves, overlap_widths(curves)):
             name, c = r["integrator"], colour[r["integrator"]]
-            x = finite(r["dts"])
             v = finite(r["values"])
             status = list(r.get("level_status", [])) + [""] * len(v)
             clipped = ~np.isfinite(v) | (v > clip)
-            y = np.where(clipped, clip, v)
             ok = (y > 0) & np.isfinite(x)
             if not r["pass"]:
                 failing.append(name)
-            ax.plot(x[ok], y[ok], "-", color=c, lw=2.8 if not r["pass"] else 1.0,
+            ax.plot(x[ok], y[ok], "-", color=c, lw=(2.8 if not r["pass"] else 1.0) + 1.5 * w,
                     zorder=4 if not r["pass"] else 2)
             fit = set(r.get("fitted", []))
+            ms = 4.5 + 2.0 * w
             for j in np.flatnonzero(ok):
                 s = status[j]
                 if s == "blew up":
                     ax.plot(x[j], y[j], "*", color="red", ms=10, zorder=5)
                 elif s.startswith("unstable"):
-                    ax.plot(x[j], y[j], "x", color=c, ms=6, mew=1.5)
+                    ax.plot(x[j], y[j], "x", color=c, ms=ms + 1.5, mew=1.5)
                 elif clipped[j]:
-                    ax.plot(x[j], y[j], "^", color=c, ms=6, mfc="none")
+                    ax.plot(x[j], y[j], "^", color=c, ms=ms + 1.5, mfc="none")
                 else:
-                    ax.plot(x[j], y[j], "o", color=c, ms=4.5, mfc=c if j in fit else "none")
+                    ax.plot(x[j], y[j], "o", color=c, ms=ms, mfc=c if j in fit else "none")
         log_log(ax)
         ax.grid(alpha=0.3, which="both")
         ax.set_xlabel("dt (s)")
