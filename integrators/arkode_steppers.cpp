@@ -65,6 +65,7 @@ constexpr double kDefaultAtolEnergy_J = 1.0;
 struct Config {
   Mode mode = Mode::erk_fixed;
   std::string stepper_name;
+  std::string table;           ///< the option `table` (an ERK table, or an ARK pair for ImEx)
   std::string explicit_table;  ///< ERK table (the explicit half for arkode-imex)
   std::string implicit_table;  ///< DIRK table (arkode-imex only)
   int order = 0;
@@ -155,6 +156,7 @@ Config erk_config(Mode mode, const StepperOptions& options) {
     option_error(c, "Butcher table '" + table + "' has no embedded method, so it cannot estimate " +
                         "its error (allowed: " + join(allowed) + ")");
   }
+  c.table = found->name;
   c.explicit_table = found->name;
   c.order = found->order;
   c.embedding_order = found->embedding_order;
@@ -179,6 +181,7 @@ Config imex_config(const StepperOptions& options) {
   if (found == nullptr) {
     option_error(c, "unknown ARK table pair '" + table + "' (allowed: " + join(allowed) + ")");
   }
+  c.table = found->name;
   c.explicit_table = found->explicit_table;
   c.implicit_table = found->implicit_table;
   c.order = found->order;
@@ -311,6 +314,9 @@ class ArkodeStepper final : public Stepper {
 
   std::string_view name() const noexcept override { return config_.stepper_name; }
   const StepperTraits& traits() const noexcept override { return traits_; }
+  // The options in force, defaults filled in (the run records them in /params; the convergence
+  // audit scales the absolute tolerances a stepper reports here with rtol).
+  StepperOptions options() const override;
 
   StepResult step(Dynamics& dynamics, Vector& y, double t, double dt) override;
 
@@ -386,6 +392,16 @@ std::string shortest(double v) {
   std::array<char, 32> buf{};
   const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v);
   return ec == std::errc() ? std::string(buf.data(), end) : std::to_string(v);
+}
+
+StepperOptions ArkodeStepper::options() const {
+  StepperOptions o{{"table", config_.table}};
+  if (config_.mode != Mode::erk_fixed) {
+    o["rtol"] = shortest(config_.rtol);
+    o["atol"] = shortest(config_.atol);
+    o["atol_energy_J"] = shortest(config_.atol_energy_J);
+  }
+  return o;
 }
 
 void ArkodeStepper::step_failed(int flag, double t, double dt) const {

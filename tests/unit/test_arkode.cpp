@@ -291,6 +291,30 @@ TEST(ArkodeSteppers, RegisteredWithTraits) {
   EXPECT_EQ(make_stepper("arkode-imex")->traits().order, 3);
 }
 
+// The options in force, defaults filled in (what a run writes to /params and the convergence
+// audit reads to scale atol_energy_J with rtol); fed back, they make the same stepper.
+TEST(ArkodeSteppers, ReportTheOptionsInForce) {
+  EXPECT_EQ(make_stepper("arkode-erk")->options(),
+            (StepperOptions{{"table", "ARKODE_ZONNEVELD_5_3_4"}}));
+  EXPECT_EQ(make_stepper("arkode-erk-adaptive")->options(),
+            (StepperOptions{{"table", "ARKODE_DORMAND_PRINCE_7_4_5"},
+                            {"rtol", "1e-08"},
+                            {"atol", "1e-14"},
+                            {"atol_energy_J", "1"}}));
+  EXPECT_EQ(
+      make_stepper("arkode-imex")->options(),
+      (StepperOptions{
+          {"table", "ARK324L2SA"}, {"rtol", "1e-10"}, {"atol", "1e-14"}, {"atol_energy_J", "1"}}));
+  const StepperOptions given{{"table", "ARKODE_CASH_KARP_6_4_5"},
+                             {"rtol", "3.0e-7"},
+                             {"atol", "1e-13"},
+                             {"atol_energy_J", "0.25"}};
+  const StepperOptions in_force = make_stepper("arkode-erk-adaptive", given)->options();
+  EXPECT_EQ(in_force.at("rtol"), "3e-07");  // shortest round trip: the same double
+  EXPECT_EQ(in_force.at("atol_energy_J"), "0.25");
+  EXPECT_EQ(make_stepper("arkode-erk-adaptive", in_force)->options(), in_force);
+}
+
 // ---- one step is one step of the table --------------------------------------------------------
 
 TEST(ArkodeErk, OneHeunStepByHand) {
