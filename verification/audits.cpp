@@ -229,22 +229,31 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
         // No step cap (dt = t_end): the tolerance alone sets the step. rtol 1e-2 .. 1e-10.
         row.kind = "tolerance";
         row.horizon_s = t_end;
+        // Every tolerance scales with rtol, so that the tolerance vector is rtol times a fixed
+        // one and the local error the controller aims at scales with rtol in every component.
+        // A fixed absolute tolerance is a second target that rtol does not move: it takes over
+        // a component once rtol |y| falls below it, and if that component controls the step the
+        // sweep flattens there. atol at the defaults' ratio, 1e-6 (a fixed one would take over
+        // Ω, 1e-8 rad/s for a drifting floe, at tight rtol). atol_energy_J, for a stepper that
+        // has it (arkode-erk-adaptive), at its defaults' ratio too, 1e8 J (1 J at rtol 1e-8):
+        // with a fixed 1 J the bond-loss channel of verify-bond-damped (5e4 J) held the step
+        // over rtol 1e-5 .. 1e-7 (35 to 43 steps, slope 0.55; docs/verification.md "Audits").
+        const bool energy_atol = stepper->options().count("atol_energy_J") > 0;
+        const auto tolerances = [&](double rtol) {
+          integrators::StepperOptions o = s.options;
+          o["rtol"] = fmt_num(rtol, 17);
+          o["atol"] = fmt_num(1e-6 * rtol, 17);
+          if (energy_atol) o["atol_energy_J"] = fmt_num(1e8 * rtol, 17);
+          return o;
+        };
         for (int level = 0; level < 9; ++level) {
           const double tol = std::pow(10.0, -2.0 - level);
-          integrators::StepperOptions o = s.options;
-          o["rtol"] = fmt_num(tol, 17);
-          // atol with it (the defaults' ratio, 1e-6): a fixed atol would take over the control
-          // of Ω (1e-8 rad/s for a drifting floe) at tight rtol and flatten the sweep.
-          o["atol"] = fmt_num(1e-6 * tol, 17);
           // Non-smooth: the largest error over four tolerances within 35 % (where the steps
           // fall against the touch sets the error, as for the fixed-step rows).
           CaseRun worst;
           double error = 0.0;
           for (int j = 0; j < (c.smooth ? 1 : 4); ++j) {
-            integrators::StepperOptions oj = o;
-            oj["rtol"] = fmt_num(tol * (1.0 + 0.1 * j), 17);
-            oj["atol"] = fmt_num(1e-6 * tol * (1.0 + 0.1 * j), 17);
-            CaseRun r = run_at(t_end, oj);
+            CaseRun r = run_at(t_end, tolerances(tol * (1.0 + 0.1 * j)));
             if (j == 0 || !(r.error <= error)) {
               error = r.error;
               worst = std::move(r);
@@ -760,7 +769,8 @@ bool write_convergence(const std::vector<ConvergenceRow>& rows, const std::files
         "reach the declared order − 0.2. exact: the stepper declares the case's flow exact; "
         "every error within 10 floors from 16 dt to dt/4. non-smooth: the order the case limits "
         "a stepper to (see the note), margin 0.4. tolerance: adaptive, no step cap, rtol 1e-2 .. "
-        "1e-10; the slope against rtol over four decades clear of the floor must lie in [0.7, "
+        "1e-10, atol = 1e-6 rtol and atol_energy_J = 1e8 J rtol (where the stepper has it); the "
+        "slope against rtol over four decades clear of the floor must lie in [0.7, "
         "1.3]. A row that could not be tested fails. docs/verification.md \"Audits\".\n\n";
   md << "| case | integrator | kind | declared | expected | observed | limit | tested | result | "
         "dt (or rtol) | error | floor | RHS/step | reason |\n"

@@ -4,6 +4,7 @@
 // a stepper is broken (the closing note of issue 5 lists the breakages tried).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string_view>
@@ -100,6 +101,43 @@ TEST(ConvergenceTier, SteppersShowTheirDeclaredOrder) {
         << r.case_name << " " << r.integrator << ": errors at the floor, order not measured";
     EXPECT_TRUE(r.pass) << r.case_name << " " << r.integrator << ": observed order "
                         << r.observed_order << ", declared " << r.declared_order;
+  }
+}
+
+// The adaptive rows (no step cap, rtol 1e-2 .. 1e-10, every tolerance scaled with rtol) of both
+// Dormand-Prince 5(4) implementations on the undamped and the damped bond oscillation. On
+// verify-bond-damped arkode-erk-adaptive also takes 1.5x the RHS evaluations and reaches a 10x
+// smaller error from rtol 1e-5 to 1e-7: a slope of 1 predicts 100x, and h ∝ rtol^(1/5) 2.5x the
+// evaluations. With its energy floor fixed at atol_energy_J = 1 J, the bond-loss channel
+// (5e4 J, tolerance rtol·5e4 J + 1 J: 1.5 J at 1e-5, 1.005 J at 1e-7) held the step there:
+// 266 and 317 evaluations (1.19x), errors 6.4e-5 and 1.2e-5 m (5.2x), slope 0.55.
+TEST(ConvergenceTier, AdaptiveErrorFollowsTheTolerance) {
+  AuditOptions o;
+  o.cases = {"verify-bond-oscillation", "verify-bond-damped"};
+  o.integrators = {"arkode-erk-adaptive", "odeint-dopri5"};
+  const auto rows = convergence_audit(o);
+  ASSERT_EQ(rows.size(), o.cases.size() * o.integrators.size());
+  for (const ConvergenceRow& r : rows) {
+    SCOPED_TRACE(r.case_name + " " + r.integrator);
+    ASSERT_EQ(r.kind, "tolerance");
+    EXPECT_TRUE(r.tested) << r.reason;
+    EXPECT_TRUE(r.pass) << "slope " << r.observed_order << " against rtol, band [" << r.limit
+                        << ", " << r.limit_high << "]";
+    if (r.case_name != "verify-bond-damped" || r.integrator != "arkode-erk-adaptive") continue;
+    const auto level = [&](double rtol) {
+      const auto it = std::find_if(r.tolerances.begin(), r.tolerances.end(),
+                                   [&](double t) { return std::abs(t / rtol - 1.0) < 1e-9; });
+      EXPECT_NE(it, r.tolerances.end()) << "no level at rtol " << rtol;
+      return static_cast<std::size_t>(it - r.tolerances.begin());
+    };
+    const std::size_t a = level(1e-5), b = level(1e-7);
+    ASSERT_LT(std::max(a, b), r.errors.size());
+    EXPECT_GE(r.errors[a], 10.0 * r.errors[b])
+        << "errors " << r.errors[a] << " and " << r.errors[b] << " m at rtol 1e-5 and 1e-7";
+    EXPECT_GE(static_cast<double>(r.rhs_evaluations[b]),
+              1.5 * static_cast<double>(r.rhs_evaluations[a]))
+        << r.rhs_evaluations[a] << " and " << r.rhs_evaluations[b]
+        << " RHS evaluations at rtol 1e-5 and 1e-7";
   }
 }
 
