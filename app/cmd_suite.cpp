@@ -40,8 +40,8 @@ using nlohmann::json;
 // seconds).
 // odeint-dopri5 brings the adaptive tolerance sweep, ab2 the blow-ups its declared stability
 // predicts.
-const std::vector<std::string> kFastConvergence = {"text-euler", "symplectic-euler", "ab2",
-                                                   "lie-rk4",    "lie-verlet",       "odeint-rk4",
+const std::vector<std::string> kFastConvergence = {"text-euler",   "symplectic-euler", "ab2",
+                                                   "lie-rk4",      "lie-verlet",       "odeint-rk4",
                                                    "odeint-dopri5"};
 const std::vector<std::string> kFastEnergy = {"text-euler", "lie-rk4", "lie-verlet", "ab2"};
 
