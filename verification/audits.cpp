@@ -161,9 +161,26 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
     };
     const double t_case = config.time.t_end_s;
     const double t_long = config.time.t_end_s * c.convergence_length_factor;
-    const std::vector<double> expected_case = reference_at(t_case);
-    const std::vector<double> expected_long =
-        t_long != t_case ? reference_at(t_long) : expected_case;
+    // A reference run that fails (a broken reference stepper) fails every row of the case,
+    // instead of stopping the audit.
+    std::vector<double> expected_case, expected_long;
+    try {
+      expected_case = reference_at(t_case);
+      expected_long = t_long != t_case ? reference_at(t_long) : expected_case;
+    } catch (const RunFault& e) {
+      for (const Candidate& s : steppers) {
+        ConvergenceRow row;
+        row.case_name = c.name;
+        row.integrator = s.options.empty() ? s.name : "arkode-erk:" + s.options.at("table");
+        row.options = s.label;
+        row.kind = "order";
+        row.observed_order = kNaN;
+        row.reason = "no reference: order not measured";
+        row.note = e.what();
+        rows.push_back(std::move(row));
+      }
+      continue;
+    }
     const double model_floor = c.model_error_floor > 0.0 ? c.model_error_floor : c.error_floor;
     const auto floor_of = [&](const CaseRun& r) {
       return std::max(c.model_reference ? model_floor : c.error_floor,
