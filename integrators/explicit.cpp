@@ -62,13 +62,15 @@ const StepperTraits& SymplecticEuler::traits() const noexcept {
                                .keeps_unit_quaternion = true,
                                .staggered_velocity = true,
                                .exact_flows = kConstantBodyRates | kFreeRigidBody,
-                               .inertial_energy_growth = &stability::forward_euler};
+                               .inertial_energy_growth = &stability::forward_euler,
+                               .conservative_energy_order = 2};
   static const StepperTraits t_explicit{.order = 1,
                                         .symplectic = true,
                                         .keeps_unit_quaternion = true,
                                         .staggered_velocity = true,
                                         .exact_flows = kConstantBodyRates,
-                                        .inertial_energy_growth = &stability::forward_euler};
+                                        .inertial_energy_growth = &stability::forward_euler,
+                                        .conservative_energy_order = 2};
   if (gyroscopic_ != GyroscopicStep::exact) return t_explicit;
   return t;
 }

@@ -60,6 +60,15 @@ struct StepperTraits {
   /// these predict it.
   double (*elastic_energy_growth)(double y) = nullptr;
   double (*inertial_energy_growth)(double y) = nullptr;
+  /// Order of the energy error at the synchronised state (Stepper::synchronise) when every
+  /// acceleration depends on position only, where it exceeds the trajectory's order: the
+  /// half-kicked state of kick-then-drift is Störmer–Verlet's, whose energy error is O(dt²).
+  /// 0: the order of the trajectory. The energy audit holds the stepper to it.
+  int conservative_energy_order = 0;
+  int energy_order_for(bool position_forces_only) const noexcept {
+    return position_forces_only && conservative_energy_order > 0 ? conservative_energy_order
+                                                                 : order_for(position_forces_only);
+  }
   int order_for(bool position_forces_only) const noexcept {
     return position_forces_only && conservative_order > 0 ? conservative_order : order;
   }

@@ -23,7 +23,8 @@ const StepperTraits& TextEuler::traits() const noexcept {
                                .startup_extra_rhs = 0,
                                .staggered_velocity = true,
                                .exact_flows = kFreeRigidBody,
-                               .inertial_energy_growth = &stability::adams_bashforth2};
+                               .inertial_energy_growth = &stability::adams_bashforth2,
+                               .conservative_energy_order = 2};
   static const StepperTraits t_explicit{.order = 1,
                                         .multistep = true,
                                         .symplectic = true,
@@ -31,7 +32,8 @@ const StepperTraits& TextEuler::traits() const noexcept {
                                         .steady_rhs_per_step = 2,
                                         .startup_extra_rhs = 0,
                                         .staggered_velocity = true,
-                                        .inertial_energy_growth = &stability::adams_bashforth2};
+                                        .inertial_energy_growth = &stability::adams_bashforth2,
+                                        .conservative_energy_order = 2};
   return gyroscopic_ == GyroscopicStep::exact ? t : t_explicit;
 }
 

@@ -24,7 +24,7 @@ only=()
 mutants=(
   "rk4-weight|integrators/explicit.cpp|classical RK4 weights b2, b3 = 1/3 ± 0.01 (still consistent)|{1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0}|{1.0 / 6.0, 1.0 / 3.0 + 0.01, 1.0 / 3.0 - 0.01, 1.0 / 6.0}"
   "ab3-coefficient|integrators/explicit.cpp|AB3 weights 22/12, -16/12, 6/12 (still consistent)|(23.0 / 12.0) * f_ - (16.0 / 12.0) * history_[1] + (5.0 / 12.0) * history_[0]|(22.0 / 12.0) * f_ - (16.0 / 12.0) * history_[1] + (6.0 / 12.0) * history_[0]"
-  "erk-reset-removed|integrators/arkode_steppers.cpp|no ERKStep reset before each step (SUNDIALS 6.4 then treats c_s = 1 tables as FSAL)|  check(module_.reset(mem, t, y_nv_.get()), \"Reset\");|"
+  "erk-reset-once|integrators/arkode_steppers.cpp|ERKStep reset only at t = 0, not before each step (SUNDIALS 6.4 then treats c_s = 1 tables as FSAL, and steps on from its own state)|  check(module_.reset(mem, t, y_nv_.get()), \"Reset\");|  if (t == 0.0) check(module_.reset(mem, t, y_nv_.get()), \"Reset\");"
   "gyroscopic-dropped|core/model/world_dynamics.cpp|the gyroscopic torque -Ω × JΩ left out of the rigid equations|tau -= w.cross(body.inertia * w);|tau -= 0.0 * w.cross(body.inertia * w);"
   "coriolis-sign|core/model/world_dynamics.cpp|Coriolis force with the opposite sign (eq 4)|force += body.mass_kg * fcor * Vec2(v.y(), -v.x());|force += body.mass_kg * fcor * Vec2(-v.y(), v.x());"
   "friction-cap|contact/collision.cpp|friction capped at 2 λ F_elas instead of λ F_elas (eq 20-22)|spec.friction_coefficient * r.normal_force_N, r.friction);|2.0 * spec.friction_coefficient * r.normal_force_N, r.friction);"
@@ -96,7 +96,8 @@ for name in ("convergence", "energy"):
         if not r["pass"]:
             print(f"{name}: {r['case']} {r['integrator']} ({r['kind']})")
 for line in open(os.path.join(d, "ctest.log")):
-    m = re.match(r"\s*\d+ - (\S+) \((Failed|Timeout|SEGFAULT|Subprocess aborted|Child aborted|Exception)", line)
+    # Parametrised tests carry "  # GetParam() = ..." between the name and the status.
+    m = re.match(r"\s*\d+ - (\S+).*\((Failed|Timeout|SEGFAULT|Subprocess aborted|Child aborted|Exception)\)", line)
     if m:
         print(f"test: {m.group(1)}")
 PY

@@ -468,7 +468,8 @@ std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
       const auto stepper = s.make({});
       const integrators::StepperTraits traits = stepper->traits();
       if (traits.adaptive) continue;  // driven by tolerance, not dt: in the convergence audit
-      const int p = traits.order_for(c.position_forces_only);
+      // The energy's order: the trajectory's, or the synchronised state's where it is higher.
+      const int p = traits.energy_order_for(c.position_forces_only);
       double (*growth)(double) =
           c.oscillation == Oscillation::elastic    ? traits.elastic_energy_growth
           : c.oscillation == Oscillation::inertial ? traits.inertial_energy_growth
