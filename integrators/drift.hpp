@@ -39,6 +39,13 @@ inline std::uint32_t kick_groups(const Dynamics& dynamics, GyroscopicStep g, std
 /// += dt/2 · f(t, y) over the kick's force groups, every group by forward Euler. One evaluation.
 int half_kick(Dynamics& dynamics, GyroscopicStep g, Vector& y, double t, double dt);
 
+/// A split stepper's traits with gyroscopic = "explicit": its drift then moves q at constant Ω,
+/// so it is no longer exact for the free rigid body.
+inline StepperTraits explicit_gyroscopic_traits(StepperTraits t) noexcept {
+  t.exact_flows &= ~static_cast<std::uint32_t>(kFreeRigidBody);
+  return t;
+}
+
 /// Advance every body's (q, Ω) over dt with no forces: the exact free flow when the drift carries
 /// the gyroscopic group, else q at constant Ω by `retraction` (Ω unchanged).
 void drift(const Dynamics& dynamics, GyroscopicStep g, Vector& y, double dt,

@@ -64,13 +64,7 @@ const StepperTraits& SymplecticEuler::traits() const noexcept {
                                .exact_flows = kConstantBodyRates | kFreeRigidBody,
                                .inertial_energy_growth = &stability::forward_euler,
                                .conservative_energy_order = 2};
-  static const StepperTraits t_explicit{.order = 1,
-                                        .symplectic = true,
-                                        .keeps_unit_quaternion = true,
-                                        .staggered_velocity = true,
-                                        .exact_flows = kConstantBodyRates,
-                                        .inertial_energy_growth = &stability::forward_euler,
-                                        .conservative_energy_order = 2};
+  static const StepperTraits t_explicit = explicit_gyroscopic_traits(t);
   if (gyroscopic_ != GyroscopicStep::exact) return t_explicit;
   return t;
 }
@@ -284,12 +278,7 @@ const StepperTraits& LieVerlet::traits() const noexcept {
                                .conservative_order = 2,
                                .exact_flows = kConstantBodyRates | kFreeRigidBody,
                                .inertial_energy_growth = &stability::two_half_euler};
-  static const StepperTraits t_explicit{.order = 1,
-                                        .symplectic = true,
-                                        .keeps_unit_quaternion = true,
-                                        .conservative_order = 2,
-                                        .exact_flows = kConstantBodyRates,
-                                        .inertial_energy_growth = &stability::two_half_euler};
+  static const StepperTraits t_explicit = explicit_gyroscopic_traits(t);
   if (gyroscopic_ != GyroscopicStep::exact) return t_explicit;
   return t;
 }

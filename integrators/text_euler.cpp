@@ -25,15 +25,7 @@ const StepperTraits& TextEuler::traits() const noexcept {
                                .exact_flows = kFreeRigidBody,
                                .inertial_energy_growth = &stability::adams_bashforth2,
                                .conservative_energy_order = 2};
-  static const StepperTraits t_explicit{.order = 1,
-                                        .multistep = true,
-                                        .symplectic = true,
-                                        .keeps_unit_quaternion = true,
-                                        .steady_rhs_per_step = 2,
-                                        .startup_extra_rhs = 0,
-                                        .staggered_velocity = true,
-                                        .inertial_energy_growth = &stability::adams_bashforth2,
-                                        .conservative_energy_order = 2};
+  static const StepperTraits t_explicit = explicit_gyroscopic_traits(t);
   return gyroscopic_ == GyroscopicStep::exact ? t : t_explicit;
 }
 

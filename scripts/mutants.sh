@@ -56,7 +56,7 @@ for o in "${only[@]+"${only[@]}"}"; do
   fi
 done
 
-scratch="$(mktemp -d /tmp/qusi-mutants.XXXXXX)"
+scratch="$(mktemp -d -t qusi-mutants.XXXXXX)"  # under $TMPDIR
 cleanup() {
   if [[ $keep == 0 ]]; then
     git -C "$here" worktree remove --force "$scratch" >/dev/null 2>&1 || rm -rf "$scratch"

@@ -9,6 +9,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
 
 #include "core/model/errors.hpp"
 #include "integrators/arkode.hpp"
@@ -96,6 +97,24 @@ std::string multistep_overrun(const integrators::StepperTraits& t, const CaseRun
     << extra << " beyond " << t.steady_rhs_per_step << " per step, allowed "
     << t.startup_extra_rhs * startups << " (" << startups << " start-ups)";
   return o.str();
+}
+
+// The worst of `samples` runs by `value` (non-finite counts as worst). Where a touch falls in
+// its step sets a non-smooth case's error, so such a level samples a few step lengths (or
+// tolerances) near its own and keeps the largest.
+template <class Run, class Value>
+std::pair<double, CaseRun> worst_run(int samples, Run run, Value value) {
+  CaseRun worst;
+  double v = 0.0;
+  for (int j = 0; j < samples; ++j) {
+    CaseRun r = run(j);
+    const double x = value(r);
+    if (j == 0 || !(x <= v)) {
+      v = x;
+      worst = std::move(r);
+    }
+  }
+  return {v, std::move(worst)};
 }
 
 struct Candidate {
@@ -267,15 +286,10 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
           const double tol = std::pow(10.0, -2.0 - level);
           // Non-smooth: the largest error over four tolerances within 35 % (where the steps
           // fall against the touch sets the error, as for the fixed-step rows).
-          CaseRun worst;
-          double error = 0.0;
-          for (int j = 0; j < (c.smooth ? 1 : 4); ++j) {
-            CaseRun r = run_at(t_end, tolerances(tol * (1.0 + 0.1 * j)));
-            if (j == 0 || !(r.error <= error)) {
-              error = r.error;
-              worst = std::move(r);
-            }
-          }
+          auto [error, worst] = worst_run(
+              c.smooth ? 1 : 4,
+              [&](int j) { return run_at(t_end, tolerances(tol * (1.0 + 0.1 * j))); },
+              [](const CaseRun& r) { return r.error; });
           row.tolerances.push_back(tol);
           record(t_end, worst, error);
         }
@@ -312,15 +326,9 @@ std::vector<ConvergenceRow> convergence_audit(const AuditOptions& options) {
         row.reason = std::string(c.nonsmooth_reason);
         for (int level = 0; level < 5; ++level) {
           const double dt = config.time.dt_s / std::pow(2.0, level);
-          CaseRun worst;
-          double error = 0.0;
-          for (int j = 0; j < 4; ++j) {
-            CaseRun r = run_at(dt * (1.0 + 0.013 * j), s.options);
-            if (j == 0 || !(r.error <= error)) {
-              error = r.error;
-              worst = std::move(r);
-            }
-          }
+          auto [error, worst] = worst_run(
+              4, [&](int j) { return run_at(dt * (1.0 + 0.013 * j), s.options); },
+              [](const CaseRun& r) { return r.error; });
           record(dt, worst, error);
         }
         row.fitted = finest_levels(row.errors.size(), 5, clear);
@@ -483,28 +491,26 @@ std::vector<EnergyRow> energy_audit(const AuditOptions& options) {
       const auto value_at = [&](double dt, double t_run, std::vector<double> checkpoints = {}) {
         // Non-smooth cases: the largest value over four step lengths within 4 % of dt (where
         // the touch falls in its step sets the error; see the convergence audit).
-        const int samples = c.smooth ? 1 : 4;
-        CaseRun worst;
-        double v = 0.0;
-        for (int j = 0; j < samples; ++j) {
-          RunSettings rs;
-          rs.integrator = std::string(s.name);
-          rs.dt_s = dt * (1.0 + 0.013 * j);
-          rs.t_end_s = t_run;
-          rs.record_trace = false;
-          rs.compute_error = false;
-          rs.drift_checkpoints_s = checkpoints;
-          CaseRun r = run_analytic(c, rs);
-          if (overrun.empty()) overrun = multistep_overrun(traits, r);
-          double x = c.conservative ? r.max_rel_energy_drift
-                                    : r.max_abs_residual_J / std::max(r.budget_scale_J, 1e-300);
-          if (r.failed || !std::isfinite(x)) x = std::numeric_limits<double>::infinity();
-          if (j == 0 || !(x <= v)) {
-            v = x;
-            worst = std::move(r);
-          }
-        }
-        return std::make_pair(v, std::move(worst));
+        return worst_run(
+            c.smooth ? 1 : 4,
+            [&](int j) {
+              RunSettings rs;
+              rs.integrator = std::string(s.name);
+              rs.dt_s = dt * (1.0 + 0.013 * j);
+              rs.t_end_s = t_run;
+              rs.record_trace = false;
+              rs.compute_error = false;
+              rs.drift_checkpoints_s = checkpoints;
+              CaseRun r = run_analytic(c, rs);
+              if (overrun.empty()) overrun = multistep_overrun(traits, r);
+              return r;
+            },
+            [&](const CaseRun& r) {
+              const double x = c.conservative
+                                   ? r.max_rel_energy_drift
+                                   : r.max_abs_residual_J / std::max(r.budget_scale_J, 1e-300);
+              return r.failed || !std::isfinite(x) ? std::numeric_limits<double>::infinity() : x;
+            });
       };
       EnergyRow row;
       row.case_name = c.name;
