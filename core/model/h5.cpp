@@ -3,7 +3,10 @@
 // the default mapping of the unnumbered macros, so naming the version keeps the calls unambiguous.
 #include "core/model/h5.hpp"
 
+#include <fcntl.h>
 #include <hdf5.h>
+#include <stdio.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -930,6 +933,26 @@ File File::open_swmr_append(const std::filesystem::path& file) {
 void File::start_swmr_write() {
   silence_hdf5();
   check(H5Fstart_swmr_write(id_.get()), Where{file_, path_}, "cannot start SWMR writing");
+}
+
+void File::publish_as(const std::filesystem::path& dest, Overwrite overwrite) {
+  const Where w{dest.string(), "/"};
+  if (overwrite == Overwrite::yes) {
+    std::error_code ec;
+    std::filesystem::rename(file_, dest, ec);
+    if (ec) fail(w, "cannot move " + file_ + " into place: " + ec.message());
+  } else if (::renameat2(AT_FDCWD, file_.c_str(), AT_FDCWD, dest.c_str(), RENAME_NOREPLACE) != 0) {
+    const int err = errno;
+    if (err == EEXIST) {
+      fail(w, "refusing to overwrite an existing file (it appeared while the run was starting)");
+    }
+    // Some file systems have no RENAME_NOREPLACE; a hard link refuses an existing name as well.
+    if ((err != EINVAL && err != ENOSYS) || ::link(file_.c_str(), dest.c_str()) != 0) {
+      fail(w, "cannot move " + file_ + " into place: " + std::strerror(errno));
+    }
+    ::unlink(file_.c_str());
+  }
+  file_ = dest.string();
 }
 
 void File::flush() {

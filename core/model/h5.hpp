@@ -254,6 +254,13 @@ class File : public Group {
   /// Switch a file created with Format::swmr to SWMR writing: from here on objects can only be
   /// appended to, and every flush leaves a file that readers (and a crash) see consistent.
   void start_swmr_write();
+  /// Give this open file (made under a private name) its public name, atomically: readers find
+  /// no file under dest until the call returns, then the whole file. Overwrite::no refuses a dest
+  /// that exists (even one that appeared since the writer checked); Overwrite::yes replaces it.
+  /// Messages name dest from here on. Why: HDF5 1.10's H5Fstart_swmr_write drops and retakes
+  /// the file's lock, and a reader that opens the file in that instant makes it fail; a file
+  /// published only once it is in SWMR mode leaves no such instant.
+  void publish_as(const std::filesystem::path& dest, Overwrite overwrite);
   /// Write everything buffered to disk. In SWMR mode the file on disk is consistent at every
   /// instant; otherwise only after a flush returns (a crash during one can corrupt the file).
   void flush();

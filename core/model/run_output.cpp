@@ -1,6 +1,7 @@
 #include "core/model/run_output.hpp"
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -228,21 +229,32 @@ RunWriter::RunWriter(const std::filesystem::path& path, bool overwrite, const Ru
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.path = path;
-  m.file =
-      h5::File::create(path, overwrite ? h5::Overwrite::yes : h5::Overwrite::no, h5::Format::swmr);
+  const h5::Overwrite mode = overwrite ? h5::Overwrite::yes : h5::Overwrite::no;
+  std::error_code ec;
+  if (mode == h5::Overwrite::no && std::filesystem::exists(path, ec)) {
+    throw InputError("HDF5 file '" + path.string() +
+                     "', /: refusing to overwrite an existing file (ask for overwrite explicitly)");
+  }
+  // The layout is made under a private name and the file published once it is in SWMR mode
+  // (File::publish_as says why): a reader polling the output never sees it before that.
+  const std::filesystem::path tmp =
+      path.string() + ".partial-" + std::to_string(static_cast<long>(::getpid()));
+  m.file = h5::File::create(tmp, h5::Overwrite::no, h5::Format::swmr);
   try {
     writing(path, m.broken, [&] { create_layout(meta, world, deflate_level); });
+    m.file.publish_as(path, mode);
   } catch (...) {
-    // Nothing usable was written (a full disk, say): leave no half-made file behind. The file
-    // is ours: File::create made it (exclusively, unless overwrite was asked for).
+    // Nothing usable was written (a full disk, say): leave no half-made file behind. The
+    // private file is ours (File::create made it exclusively); the published name is untouched.
     // Abandon rather than close: nothing more may reach the disk (see Impl), and the file goes.
     for (auto& [name, d] : m.cache) d.abandon();
     m.file.abandon();
     m.broken = false;
-    std::error_code ec;
-    std::filesystem::remove(path, ec);
+    std::filesystem::remove(tmp, ec);
     throw;
   }
+  // Datasets opened during the layout carry the private name in their messages.
+  m.cache.clear();
 }
 
 void RunWriter::create_layout(const RunMetadata& meta, const World& world, int deflate_level) {

@@ -216,6 +216,10 @@ TEST(StorageFull, StopsBeforeAFrameThatMayNotFitAndTheFileRestartsBitwise) {
   EXPECT_NE(qusi::testing::slurp(dir / "err.txt").find("File too large"), std::string::npos)
       << qusi::testing::slurp(dir / "err.txt");
   EXPECT_FALSE(fs::exists(none));
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    EXPECT_EQ(entry.path().filename().string().find(".partial-"), std::string::npos)
+        << "a private file left behind: " << entry.path();
+  }
   // Room for part of the run (the reference file is several MB): exit 3, no crash, and the
   // frames written restart to the reference bit for bit.
   EXPECT_EQ(limited(2000, out), 3);
@@ -227,6 +231,45 @@ TEST(StorageFull, StopsBeforeAFrameThatMayNotFitAndTheFileRestartsBitwise) {
                                             out.string() + "' --quiet");
   ASSERT_EQ(rest.code, 0) << rest.err;
   EXPECT_EQ(first_difference(ref, out), "");
+  fs::remove_all(dir);
+}
+
+// A reader that polls the output from the moment the run starts (a user watching it with h5py,
+// or the kill test above) never makes the run fail. HDF5 1.10 drops and retakes the file lock
+// when SWMR writing starts, and a reader opening the file in that instant made the writer fail
+// with "unable to lock the file" (seen once in CI); the file is now published only in SWMR mode.
+// What it catches: an output that is visible under its name before SWMR writing has started.
+TEST(LiveReader, PollingFromTheStartNeverStopsTheRun) {
+  const fs::path dir = fs::temp_directory_path() / ("qusi_live_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path case_file = dir / "short.toml";
+  std::string text = kill_case_text();
+  text.replace(text.find("t_end_s = 7.0"), 13, "t_end_s = 0.2");
+  std::ofstream(case_file) << text;
+  // 20 starts: the unguarded window is narrow; a reader that opens without pause hit it by the
+  // second start when this test was run against the old writer.
+  std::size_t opened = 0;  // opens that succeeded while a run was writing, over all starts
+  for (int trial = 0; trial < 20; ++trial) {
+    const fs::path out = dir / ("live" + std::to_string(trial) + ".h5");
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::execl(QUSI_BINARY, QUSI_BINARY, "run", case_file.c_str(), "--out", out.c_str(), "--quiet",
+              static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    int status = 0;
+    while (::waitpid(pid, &status, WNOHANG) != pid) {
+      try {
+        File::open_read_only(out);
+        ++opened;
+      } catch (const qusi::InputError&) {
+        // not there yet, or not readable yet: poll again at once
+      }
+    }
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "trial " << trial;
+  }
+  EXPECT_GT(opened, 0u) << "the reader never saw a run's file: the test tested nothing";
   fs::remove_all(dir);
 }
 
