@@ -48,9 +48,11 @@ int run_mesh(const MeshOptions& opt) {
   if (opt.seed >= 0) spec.seed = static_cast<std::uint64_t>(opt.seed);
   const meshgen::MeshResult m = meshgen::generate_mesh(spec);
   const auto t1 = std::chrono::steady_clock::now();
-  model::write_element_file(opt.out, m.file);
-  const auto t2 = std::chrono::steady_clock::now();
   const meshgen::QualityReport q = meshgen::assess(m, spec.radius_m);
+  const auto t2 = std::chrono::steady_clock::now();
+  // The [quality] target: a mesh that misses it is reported but not written.
+  const bool dt_ok = !(q.dt_ratio.min < spec.min_dt_ratio);
+  if (dt_ok) model::write_element_file(opt.out, m.file);
   const auto t3 = std::chrono::steady_clock::now();
   const auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
 
@@ -72,16 +74,26 @@ int run_mesh(const MeshOptions& opt) {
             << num(q.ice_area_m2 * 1e-6, "%.8g") << " km2, relative error "
             << num(q.coverage_error, "%.3g") << "\n"
             << "overlaps            " << q.overlaps << "\n"
+            << "time step           limit " << num(q.dt_limit_s) << " s (1/omega_max, as qusi run; "
+            << "regular hexagons at that element's spacing " << num(q.limit_element_dt_s) << " s)\n"
+            << "dt ratio            min " << num(q.dt_ratio.min, "%.3f") << ", p05 "
+            << num(q.dt_ratio.p05, "%.3f") << ", median " << num(q.dt_ratio.median, "%.3f")
+            << " (element limit / regular hexagons at its spacing; target >= "
+            << num(spec.min_dt_ratio, "%.3g") << ")\n"
             << "bonds               " << q.bonds << " found (" << q.shared_sides
             << " shared sides expected, " << q.ice_coast_bonds << " ice-coast), "
             << q.bond_violations << " violations\n"
-            << "clean-up            " << m.tess.merges << " merges, " << m.tess.split_pieces
-            << " convex parts, " << m.tess.unmerged << " small/thin left, " << m.tess.dropped_rings
-            << " rings smaller than an element dropped, " << m.coast_stats.dropped
-            << " coast sides without an element\n"
+            << "clean-up            " << m.tess.split_pieces << " convex parts; " << m.tess.merges
+            << " merges, " << m.tess.reshapes << " re-splits, " << m.tess.relocations
+            << " vertex moves, " << m.tess.collapses << " side collapses; " << q.landfast
+            << " made landfast (" << num(q.landfast_area_m2 * 1e-6) << " km2), "
+            << m.tess.dropped_open << " left out on open sides ("
+            << num(q.dropped_open_area_m2 * 1e-6) << " km2); " << m.tess.unmerged << " still bad; "
+            << m.tess.dropped_rings << " rings smaller than an element dropped, "
+            << m.coast_stats.dropped << " coast sides without an element\n"
             << "time                " << num(sec(t0, t1), "%.2f") << " s generate, "
-            << num(sec(t1, t2), "%.2f") << " s write, " << num(sec(t2, t3), "%.2f") << " s check\n"
-            << "wrote               " << opt.out << "\n";
+            << num(sec(t1, t2), "%.2f") << " s check, " << num(sec(t2, t3), "%.2f") << " s write\n";
+  if (dt_ok) std::cout << "wrote               " << opt.out << "\n";
   if (!opt.report.empty()) {
     const std::filesystem::path dir(opt.report);
     std::filesystem::create_directories(dir);
@@ -96,6 +108,18 @@ int run_mesh(const MeshOptions& opt) {
       std::cout << "report              " << (dir / "mesh-report.json").string() << ", "
                 << (dir / "mesh.png").string() << "\n";
     }
+  }
+  if (!dt_ok) {
+    const meshgen::LonLatDeg& at = q.worst_dt_at;
+    throw InputError(opt.spec + ": [quality] min_dt_ratio = " + num(spec.min_dt_ratio, "%.3g") +
+                     " cannot be met: element " + std::to_string(q.worst_dt_element) +
+                     " (a vertex at lon " + num(at.lon_deg, "%.4f") + ", lat " +
+                     num(at.lat_deg, "%.4f") + ", spacing " +
+                     num(q.worst_dt_spacing_m * 1e-3, "%.3g") + " km) reaches " +
+                     num(q.dt_ratio.min, "%.3f") + " after the clean-up; " + opt.out +
+                     " was not written. Allowed: a lower min_dt_ratio (>= 0), or a spec whose "
+                     "domain has no features narrower than the spacing there (finer spacing "
+                     "or simplify_fraction)");
   }
   return (q.overlaps == 0 && q.coverage_error < 1e-9) ? kOk : kChecksFailed;
 }

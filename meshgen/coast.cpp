@@ -127,7 +127,9 @@ std::vector<CoastElement> coast_elements(PlanarMesh& mesh, const SizeFunction& h
   std::vector<Quad> quads;
   for (const auto& [u, v] : boundary) {
     const int g = side_group(mesh, u);
-    if (std::binary_search(open.begin(), open.end(), g)) {
+    // A side off the rings (g < 0) borders a piece the clean-up left out on an open side: open
+    // water too.
+    if (g < 0 || std::binary_search(open.begin(), open.end(), g)) {
       ++stats.open_sides;
       continue;
     }

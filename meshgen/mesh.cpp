@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/geom/polygon.hpp"
 #include "core/geom/sphere.hpp"
 #include "core/model/errors.hpp"
 #include "meshgen/gshhg.hpp"
@@ -194,6 +195,9 @@ MeshResult generate_mesh(const MeshSpec& spec) {
   tp.smoothing_iterations = spec.smoothing_iterations;
   tp.min_area_fraction = spec.min_area_fraction;
   tp.max_aspect_ratio = spec.max_aspect_ratio;
+  tp.material = spec.material;
+  tp.open_groups = spec.open_groups;
+  tp.min_dt_ratio = spec.min_dt_ratio;
   res.planar = tessellate(region, h, tp, res.tess);
   if (res.planar.ice.empty()) {
     bad_domain(spec, "no element fits in the domain", "a domain larger than the spacing");
@@ -217,12 +221,16 @@ MeshResult generate_mesh(const MeshSpec& spec) {
   std::sort(free_slip.begin(), free_slip.end());
   res.file.source = "qusi mesh " + spec.source;
   res.file.defaults = spec.material;
-  for (const auto& e : res.planar.ice) {
+  for (std::size_t e = 0; e < res.planar.ice.size(); ++e) {
     model::ElementRecord r;
-    r.kind = model::ElementKind::ice;
-    r.group = spec.ice_group;
+    const bool landfast = res.planar.landfast[e] != 0;
+    r.kind = landfast ? model::ElementKind::coast : model::ElementKind::ice;
+    r.group = landfast ? res.planar.landfast_group[e] : spec.ice_group;
     r.material = spec.material;
-    for (int id : e) r.vertices.push_back(vertex(id));
+    if (landfast) {
+      r.bond = spec.bonded && !std::binary_search(free_slip.begin(), free_slip.end(), r.group);
+    }
+    for (int id : res.planar.ice[e]) r.vertices.push_back(vertex(id));
     res.file.records.push_back(std::move(r));
   }
   for (const CoastElement& c : res.coast) {
@@ -233,6 +241,10 @@ MeshResult generate_mesh(const MeshSpec& spec) {
     r.bond = spec.bonded && !std::binary_search(free_slip.begin(), free_slip.end(), c.group);
     for (int id : c.v) r.vertices.push_back(vertex(id));
     res.file.records.push_back(std::move(r));
+  }
+  for (std::size_t e = 0; e < res.file.records.size(); ++e) {
+    const std::vector<Vec2> poly = element_polygon(res, e);
+    res.spacing_m.push_back(h(geom::area_moments(poly).centroid_m));
   }
   try {
     model::validate_element_file(res.file);

@@ -25,6 +25,8 @@ struct MeshResult {
   TessellationStats tess;
   CoastStats coast_stats;
   double min_spacing_m = 0.0, max_spacing_m = 0.0;
+  /// Target spacing h at each element's plane centroid, in element-file order (m).
+  std::vector<double> spacing_m;
   std::string domain_note;  ///< e.g. the GSHHG file used
 };
 

@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 #include "core/geom/intersection.hpp"
 #include "core/geom/polygon.hpp"
 #include "core/model/bond_detection.hpp"
+#include "core/model/world.hpp"
+#include "meshgen/timestep.hpp"
 
 namespace qusi::meshgen {
 
@@ -51,17 +54,24 @@ nlohmann::json to_json(const Distribution& d) {
 
 QualityReport assess(const MeshResult& m, double radius_m) {
   QualityReport q;
-  q.ice = static_cast<int>(m.planar.ice.size());
+  q.ice = 0;
   q.coast = static_cast<int>(m.coast.size());
   const std::size_t n = m.file.records.size();
   std::vector<std::vector<Vec2>> poly(n);
   std::vector<double> area, aspect, verts;
   q.smallest_angle_deg = 180.0;
   q.smallest_coast_angle_deg = 180.0;
+  const auto is_ice = [&](std::size_t e) {
+    return e < m.planar.ice.size() && !(e < m.planar.landfast.size() && m.planar.landfast[e]);
+  };
   for (std::size_t e = 0; e < n; ++e) {
     poly[e] = element_polygon(m, e);
     const double a = geom::signed_area(poly[e]);
-    if (e < m.planar.ice.size()) {
+    if (!is_ice(e) && e < m.planar.ice.size()) {
+      ++q.landfast;
+      q.landfast_area_m2 += a;
+    }
+    if (is_ice(e)) {
       area.push_back(a * 1e-6);
       aspect.push_back(aspect_ratio(poly[e]));
       verts.push_back(static_cast<double>(poly[e].size()));
@@ -72,11 +82,17 @@ QualityReport assess(const MeshResult& m, double radius_m) {
           std::min(q.smallest_coast_angle_deg, smallest_angle_deg(poly[e]));
     }
   }
+  q.ice = static_cast<int>(area.size());
+  q.coast += q.landfast;
   q.ice_area_km2 = distribution(area);
   q.ice_aspect = distribution(aspect);
   q.ice_vertices = distribution(verts);
-  q.region_area_m2 = region_area(m.planar.region);
-  q.coverage_error = std::abs(q.ice_area_m2 - q.region_area_m2) / q.region_area_m2;
+  // The clean-up's landfast pieces still fill the region; the pieces it left out on open sides
+  // do not, so the region they were part of is measured without them.
+  q.dropped_open_area_m2 = m.tess.dropped_open_area_m2;
+  q.region_area_m2 = region_area(m.planar.region) - q.dropped_open_area_m2;
+  q.coverage_error =
+      std::abs(q.ice_area_m2 + q.landfast_area_m2 - q.region_area_m2) / q.region_area_m2;
 
   // Overlaps: every pair whose bounding boxes meet, through a uniform grid.
   Vec2 lo = poly[0][0], hi = poly[0][0];
@@ -169,6 +185,37 @@ QualityReport assess(const MeshResult& m, double radius_m) {
       ++q.ice_coast_bonds;
     }
   }
+
+  // The time step, as `qusi run` estimates it for a case that reads this file with no
+  // parameters of its own (bond stiffness from the elements' material, eq 9-10).
+  model::WorldSpec ws;
+  ws.elements = elements;
+  ws.bondable = model::bond_flags(m.file);
+  ws.params.planet.radius_m = radius_m;
+  const model::World world(std::move(ws));
+  const std::vector<double> w2 = world.element_stiffness_rate2();
+  std::vector<double> ratios;
+  double w2_max = 0.0;
+  double worst = std::numeric_limits<double>::infinity();
+  for (std::size_t e = 0; e < n; ++e) {
+    if (elements[e].kind != model::ElementKind::ice || !(w2[e] > 0.0)) continue;
+    const double hex = hexagon_dt_s(m.spacing_m[e], m.file.records[e].material);
+    const double r = 1.0 / std::sqrt(w2[e]) / hex;
+    ratios.push_back(r);
+    if (w2[e] > w2_max) {
+      w2_max = w2[e];
+      q.limit_element_dt_s = hex;
+    }
+    if (r < worst) {
+      worst = r;
+      q.worst_dt_element = static_cast<int>(e);
+      q.worst_dt_at = m.file.records[e].vertices.front();
+      q.worst_dt_spacing_m = m.spacing_m[e];
+    }
+  }
+  q.dt_limit_s = world.max_stiffness_rate2() > 0.0 ? 1.0 / std::sqrt(world.max_stiffness_rate2())
+                                                   : std::numeric_limits<double>::infinity();
+  q.dt_ratio = distribution(ratios);
   return q;
 }
 
@@ -188,6 +235,13 @@ std::string report_json(const MeshResult& m, const QualityReport& q, const std::
                    {"relative_error", q.coverage_error},
                    {"sphere_ice_area_km2", q.sphere_ice_area_m2 * 1e-6}};
   j["overlaps"] = {{"pairs", q.overlaps}, {"max_fraction", q.max_overlap_fraction}};
+  j["time_step"] = {{"limit_s", q.dt_limit_s},
+                    {"hexagon_limit_at_that_element_s", q.limit_element_dt_s},
+                    {"ratio_to_hexagons", to_json(q.dt_ratio)},
+                    {"worst_element", q.worst_dt_element},
+                    {"worst_lonlat_deg", {q.worst_dt_at.lon_deg, q.worst_dt_at.lat_deg}},
+                    {"worst_spacing_km", q.worst_dt_spacing_m * 1e-3}};
+  j["landfast"] = {{"elements", q.landfast}, {"area_km2", q.landfast_area_m2 * 1e-6}};
   j["bonds"] = {{"found", q.bonds},
                 {"expected_shared_sides", q.shared_sides},
                 {"ice_coast", q.ice_coast_bonds},
@@ -199,6 +253,12 @@ std::string report_json(const MeshResult& m, const QualityReport& q, const std::
                  {"clipped_cells", t.clipped_cells},
                  {"convex_parts", t.split_pieces},
                  {"merges", t.merges},
+                 {"reshapes", t.reshapes},
+                 {"relocations", t.relocations},
+                 {"collapses", t.collapses},
+                 {"landfast", t.landfast},
+                 {"dropped_open", t.dropped_open},
+                 {"dropped_open_area_km2", t.dropped_open_area_m2 * 1e-6},
                  {"unmerged_small_or_thin", t.unmerged},
                  {"dropped_rings", t.dropped_rings},
                  {"dropped_area_km2", t.dropped_area_m2 * 1e-6},
@@ -215,9 +275,9 @@ std::string plot_json(const MeshResult& m) {
   for (std::size_t e = 0; e < m.file.records.size(); ++e) {
     nlohmann::json xy = nlohmann::json::array();
     for (const Vec2& p : element_polygon(m, e)) xy.push_back({p.x() * 1e-3, p.y() * 1e-3});
-    el.push_back({{"kind", e < m.planar.ice.size() ? "ice" : "coast"},
-                  {"group", m.file.records[e].group},
-                  {"xy_km", xy}});
+    const bool ice = e < m.planar.ice.size() && !m.planar.landfast[e];
+    el.push_back(
+        {{"kind", ice ? "ice" : "coast"}, {"group", m.file.records[e].group}, {"xy_km", xy}});
   }
   j["elements"] = el;
   nlohmann::json rings = nlohmann::json::array();

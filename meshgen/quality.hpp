@@ -30,6 +30,21 @@ struct QualityReport {
   int bond_violations = 0;
   int ice_coast_bonds = 0;
   double max_bond_mismatch_m = 0.0;
+
+  int landfast = 0;  ///< ice pieces the clean-up made immovable coast
+  double landfast_area_m2 = 0.0;
+  double dropped_open_area_m2 = 0.0;  ///< pieces on open sides left out (open water)
+
+  /// The time step (meshgen/timestep.hpp), from model::World on the sphere exactly as `qusi run`
+  /// computes its limit: 1/ω_max over every bond and contact.
+  double dt_limit_s = 0.0;
+  /// Per ice element: 1/ω of its stiffest contact over hexagon_dt_s at its local spacing.
+  Distribution dt_ratio;
+  int worst_dt_element = -1;  ///< index in the element file of the smallest ratio
+  LonLatDeg worst_dt_at;      ///< its first vertex
+  double worst_dt_spacing_m = 0.0;
+  double limit_element_dt_s =
+      0.0;  ///< hexagon_dt_s at the spacing of the element setting dt_limit_s
 };
 
 QualityReport assess(const MeshResult& mesh, double radius_m);

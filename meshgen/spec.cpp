@@ -14,8 +14,9 @@ namespace tu = model::toml_util;
 namespace {
 
 constexpr std::string_view kFormat = "qusi-mesh-spec";
-constexpr std::string_view kTopKeys[] = {"format",   "version",  "domain",   "projection", "size",
-                                         "elements", "boundary", "material", "sphere"};
+constexpr std::string_view kTopKeys[] = {"format", "version",  "domain",   "projection",
+                                         "size",   "elements", "boundary", "material",
+                                         "sphere", "quality"};
 constexpr std::string_view kDomainKeys[] = {
     "kind",        "outer_lonlat_deg", "islands_lonlat_deg",  "lon_min_deg", "lon_max_deg",
     "lat_min_deg", "lat_max_deg",      "min_island_area_km2", "resolution",  "gshhg_dir"};
@@ -32,6 +33,7 @@ constexpr std::string_view kBoundaryKeys[] = {"bonded", "open", "free_slip", "de
 constexpr std::string_view kMaterialKeys[] = {"thickness_m", "density_kg_m3", "youngs_modulus_Pa",
                                               "shear_modulus_Pa"};
 constexpr std::string_view kSphereKeys[] = {"radius_m"};
+constexpr std::string_view kQualityKeys[] = {"min_dt_ratio"};
 constexpr std::string_view kBoxEdgeNames[] = {"south", "east", "north", "west"};
 
 struct Reader {
@@ -339,6 +341,11 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
   }
   if (const toml::table* st = rd.table(root, "sphere", kSphereKeys, false)) {
     spec.radius_m = rd.number(*st, "[sphere]", "radius_m", 1.0, 1e9, false, spec.radius_m);
+  }
+  // [quality]
+  if (const toml::table* qt = rd.table(root, "quality", kQualityKeys, false)) {
+    spec.min_dt_ratio =
+        rd.number(*qt, "[quality]", "min_dt_ratio", 0.0, 0.9, false, spec.min_dt_ratio);
   }
   return spec;
 }

@@ -71,6 +71,13 @@ struct MeshSpec {
 
   model::Material material;
   double radius_m = geom::kEarthRadius_m;
+
+  /// [quality]: no ice element may set a time step below this fraction of the limit of regular
+  /// hexagons at its spacing (meshgen/timestep.hpp); the clean-up works to it and `qusi mesh`
+  /// refuses a mesh that misses it. 0.5: what a random Voronoi mesh's interior cells reach
+  /// without clean-up at the 5 % point (0.50 for Bering at perturbation 0.2), and what the
+  /// clean-up reaches for every element of the shipped specs.
+  double min_dt_ratio = 0.5;
 };
 
 MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name);

@@ -11,6 +11,7 @@
 #include "core/geom/polygon.hpp"
 #include "meshgen/cut.hpp"
 #include "meshgen/delaunay.hpp"
+#include "meshgen/timestep.hpp"
 
 namespace qusi::meshgen {
 
@@ -511,10 +512,13 @@ class Mesh {
     for (int u : e) users(u).push_back(id);
     E_.push_back(std::move(e));
     alive_.push_back(1);
+    fixed_.push_back(0);
     return id;
   }
   std::vector<std::vector<int>>& elements() { return E_; }
   std::vector<char>& alive() { return alive_; }
+  /// Elements made landfast (immovable coast): never merged, re-split or counted as ice.
+  std::vector<char>& fixed() { return fixed_; }
 
   /// Neighbours of e across its sides: (side, element).
   std::vector<std::pair<int, int>> neighbours(int e) {
@@ -542,6 +546,7 @@ class Mesh {
 
   /// The union of e and q across e's side k, with degree-2 interior bends straightened.
   bool plan_merge(int e, int k, int q, Plan& plan) {
+    if (fixed_[e] || fixed_[q]) return false;
     const auto& P = E_[e];
     const auto& Q = E_[q];
     const int u = P[k], w = P[(k + 1) % P.size()];
@@ -571,6 +576,7 @@ class Mesh {
       }
       if (others.size() != 1) continue;
       const int r = others[0];
+      if (fixed_[r]) return false;
       std::vector<int> R;
       for (const auto& [id, poly] : plan.changed) {
         if (id == r) R = poly;
@@ -595,6 +601,122 @@ class Mesh {
     plan.aspect = aspect_ratio(Up);
     return true;
   }
+
+  /// Re-split the union of e and q (across e's side k) along another chord into two convex
+  /// elements, the better pair by `score` (the smaller of the two parts' scores): the text's
+  /// "reshaping those surrounding elements" where the union itself is not convex.
+  template <class Score>
+  bool plan_resplit(int e, int k, int q, const Score& score, std::vector<int>& A,
+                    std::vector<int>& B, double& best) {
+    if (fixed_[e] || fixed_[q]) return false;
+    const auto& P = E_[e];
+    const auto& Q = E_[q];
+    const int u = P[k], w = P[(k + 1) % P.size()];
+    std::size_t j = 0;
+    while (!(Q[j] == w && Q[(j + 1) % Q.size()] == u)) ++j;
+    std::vector<int> U;  // the union's outline: P from w round to u, then Q's vertices between
+    for (std::size_t m = 0; m < P.size(); ++m) U.push_back(P[(k + 1 + m) % P.size()]);
+    for (std::size_t m = 2; m < Q.size(); ++m) U.push_back(Q[(j + m) % Q.size()]);
+    const std::size_t n = U.size();
+    bool found = false;
+    for (std::size_t a = 0; a < n; ++a) {
+      for (std::size_t c = a + 2; c < n; ++c) {
+        if (a == 0 && c == n - 1) continue;                                  // adjacent
+        if ((U[a] == u && U[c] == w) || (U[a] == w && U[c] == u)) continue;  // the present pair
+        std::vector<int> X(U.begin() + static_cast<long>(a), U.begin() + static_cast<long>(c) + 1);
+        std::vector<int> Y(U.begin() + static_cast<long>(c), U.end());
+        Y.insert(Y.end(), U.begin(), U.begin() + static_cast<long>(a) + 1);
+        if (X.size() > static_cast<std::size_t>(geom::kMaxElementVertices) ||
+            Y.size() > static_cast<std::size_t>(geom::kMaxElementVertices)) {
+          continue;
+        }
+        const auto Xp = positions(V_, X), Yp = positions(V_, Y);
+        if (!convex_ok(Xp, kMinTurn_rad) || !convex_ok(Yp, kMinTurn_rad)) continue;
+        const double sc = std::min(score(Xp), score(Yp));
+        if (sc > best) {
+          best = sc;
+          A = std::move(X);
+          B = std::move(Y);
+          found = true;
+        }
+      }
+    }
+    return found;
+  }
+
+  void apply_resplit(int e, int q, std::vector<int> A, std::vector<int> B) {
+    kill(e);
+    kill(q);
+    add(std::move(A));
+    add(std::move(B));
+  }
+
+  /// Collapse e's side k (u -> w) into one vertex: a boundary end keeps its place (the region
+  /// stays exactly covered), two interior ends meet at the midpoint; elements that had the side
+  /// lose a vertex (a triangle on it disappears). Valid when every element left is convex.
+  struct Collapse {
+    int keep = -1, drop = -1;
+    Vec2 at = Vec2::Zero();
+    std::vector<std::pair<int, std::vector<int>>> changed;  // empty polygon: element removed
+  };
+  bool plan_collapse(int e, int k, Collapse& plan) {
+    const auto& P = E_[e];
+    const int u = P[k], w = P[(k + 1) % P.size()];
+    const bool bu = place_[u].ring >= 0, bw = place_[w].ring >= 0;
+    if (bu && bw) return false;
+    plan = Collapse{};
+    plan.keep = bw ? w : u;
+    plan.drop = bw ? u : w;
+    plan.at = bu ? V_[u] : bw ? V_[w] : 0.5 * (V_[u] + V_[w]);
+    std::vector<int> touched = users(u);
+    for (int r : users(w)) {
+      if (std::find(touched.begin(), touched.end(), r) == touched.end()) touched.push_back(r);
+    }
+    const Vec2 old_keep = V_[plan.keep];
+    V_[plan.keep] = plan.at;  // trial position, restored below
+    bool ok = true;
+    for (int r : touched) {
+      if (!alive_[r]) continue;
+      if (fixed_[r]) {
+        ok = false;
+        break;
+      }
+      std::vector<int> R;
+      for (int x : E_[r]) {
+        const int y = x == plan.drop ? plan.keep : x;
+        if (R.empty() || R.back() != y) R.push_back(y);
+      }
+      while (R.size() > 1 && R.front() == R.back()) R.pop_back();
+      if (R.size() < 3) {
+        R.clear();
+      } else if (!convex_ok(positions(V_, R), kMinTurn_rad)) {
+        ok = false;
+        break;
+      }
+      plan.changed.emplace_back(r, std::move(R));
+    }
+    V_[plan.keep] = old_keep;
+    return ok;
+  }
+
+  void apply_collapse(const Collapse& plan) {
+    V_[plan.keep] = plan.at;
+    for (const auto& [id, poly] : plan.changed) {
+      for (int x : E_[id]) remove_user(x, id);
+      E_[id] = poly;
+      if (poly.empty()) {
+        alive_[id] = 0;
+        continue;
+      }
+      for (int x : poly) users(x).push_back(id);
+    }
+  }
+
+  /// Elements that have vertex u.
+  const std::vector<int>& users_of(int u) { return users(u); }
+
+  /// Remove e from the mesh (a bad piece on an open boundary: open water instead).
+  void drop(int e) { kill(e); }
 
   void apply(int e, const Plan& plan) {
     kill(e);
@@ -624,11 +746,64 @@ class Mesh {
   std::vector<BoundaryPlace>& place_;
   std::vector<std::vector<int>> E_;
   std::vector<char> alive_;
+  std::vector<char> fixed_;
   std::vector<std::vector<int>> users_;
 };
 
 double polygon_area(const std::vector<Vec2>& p) {
   return geom::signed_area(p);
+}
+
+}  // namespace
+
+namespace {
+
+// The time-step ratio element e is responsible for (meshgen/timestep.hpp): 1/ω of its stiffest
+// bond, over that of regular hexagons at the spacing at its centroid, with e's own compliance
+// (1/m + r²/I) standing in for its neighbour's. A bond's ω² is k (c_e + c_q) ≤ 2 k max(c_e, c_q),
+// so when every element meets the target this way, every bond does. Neighbours across shared
+// sides are free ice (landfast ones immovable); a side on the region's boundary bonds to an
+// immovable coast element, stood in for by a rectangle one local spacing deep (the coast's
+// default depth, meshgen/coast.hpp).
+// A merge may make an element up to this many local hexagon areas: two whole cells and a
+// sliver. Larger unions would trade a short time step for a coarse spot in the ice.
+constexpr double kMaxMergedAreaFraction = 2.5;
+
+double dt_ratio(Mesh& mesh, const std::vector<Vec2>& V, int e, const SizeFunction& h,
+                const model::Material& mat) {
+  auto& E = mesh.elements();
+  if (mesh.fixed()[e]) return std::numeric_limits<double>::infinity();
+  const auto pos = positions(V, E[e]);
+  const Vec2 cen = geom::area_moments(pos).centroid_m;
+  const double he = h(cen);
+  const model::Element me = plane_element(pos, mat);
+  const auto nb = mesh.neighbours(e);
+  std::vector<int> across(pos.size(), -1);
+  for (const auto& [k, q] : nb) across[k] = q;
+  double w2 = 0.0;
+  const std::size_t n = pos.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2& a = pos[k];
+    const Vec2& c = pos[(k + 1) % n];
+    if (across[k] >= 0) {
+      const auto& Q = E[across[k]];
+      const int u = E[e][k];
+      std::size_t j = 0;
+      while (Q[(j + 1) % Q.size()] != u) ++j;  // Q's side (w, u) is e's side (u, w) reversed
+      const model::Element mq = plane_element(positions(V, Q), mat);
+      const double own =
+          plane_bond_rate2(me, static_cast<int>(k), true, mq, static_cast<int>(j), false);
+      w2 = std::max(w2, mesh.fixed()[across[k]] ? own : 2.0 * own);
+    } else {
+      const Vec2 t = (c - a).normalized();
+      const Vec2 out(t.y(), -t.x());  // right of a -> c: outside a counter-clockwise element
+      const double d = h(0.5 * (a + c));
+      const std::vector<Vec2> coast{c, a, a + d * out, c + d * out};
+      const model::Element mc = plane_element(coast, mat, model::ElementKind::coast);
+      w2 = std::max(w2, plane_bond_rate2(me, static_cast<int>(k), true, mc, 0, false));
+    }
+  }
+  return w2 > 0.0 ? 1.0 / std::sqrt(w2) / hexagon_dt_s(he, mat) : 1.0;
 }
 
 }  // namespace
@@ -876,38 +1051,214 @@ PlanarMesh tessellate(const PlanarRegion& region, const SizeFunction& h,
     }
   }
 
-  // ---- merge small or thin elements (Sect. 5, last paragraph) ----
+  // ---- merge, reshape or collapse elements that limit the time step (Sect. 5, last
+  // paragraph) ----
+  // An element is bad when it is small, thin, not convex enough, or sets a time step below
+  // min_dt_ratio of the regular-hexagon limit at its spacing (meshgen/timestep.hpp). Smallest
+  // first, each bad element is merged into the neighbour that gives the best-shaped convex union;
+  // failing that, it and a neighbour are re-split along another chord into two convex elements
+  // (the better the worse of the two); failing that, one of its sides is collapsed into a point.
+  // A pass changes the neighbourhood of later elements, so passes repeat until one changes
+  // nothing.
   auto& E = mesh.elements();
   auto& alive = mesh.alive();
-  for (int pass = 0; pass < 6; ++pass) {
-    std::vector<std::pair<double, int>> to_merge;
-    for (int e = 0; e < static_cast<int>(E.size()); ++e) {
-      if (!alive[e]) continue;
-      const auto pos = positions(b.v, E[e]);
-      const double area = polygon_area(pos);
-      const Vec2 cen = std::accumulate(pos.begin(), pos.end(), Vec2(Vec2::Zero())) /
-                       static_cast<double>(pos.size());
-      const bool small = area < params.min_area_fraction * hexagon_area(h(cen));
-      const bool thin = aspect_ratio(pos) > params.max_aspect_ratio;
-      const bool bad = !convex_ok(pos, kMinTurn_rad);
-      if (small || thin || bad) to_merge.emplace_back(area, e);
+  const auto area_fraction = [&](const std::vector<Vec2>& pos) {
+    return polygon_area(pos) / hexagon_area(h(geom::area_moments(pos).centroid_m));
+  };
+  const auto is_bad = [&](int e) {
+    const auto pos = positions(b.v, E[e]);
+    return area_fraction(pos) < params.min_area_fraction ||
+           aspect_ratio(pos) > params.max_aspect_ratio || !convex_ok(pos, kMinTurn_rad) ||
+           dt_ratio(mesh, b.v, e, h, params.material) < params.min_dt_ratio;
+  };
+  // Shape score of a re-split part: its area fraction (capped at 1: bigger is not better) over
+  // its aspect ratio, which is what its own time-step ratio grows with.
+  const auto score = [&](const std::vector<Vec2>& pos) {
+    return std::min(area_fraction(pos), 1.0) / aspect_ratio(pos);
+  };
+  // The worst shape score among the elements a collapse leaves (with the collapsed position):
+  // a collapse is only worth it if that beats the bad element's own.
+  const auto collapse_gain = [&](const Mesh::Collapse& col) {
+    const Vec2 old = b.v[col.keep];
+    b.v[col.keep] = col.at;
+    double worst = std::numeric_limits<double>::infinity();
+    for (const auto& [id, poly] : col.changed) {
+      if (!poly.empty()) worst = std::min(worst, score(positions(b.v, poly)));
     }
-    std::sort(to_merge.begin(), to_merge.end());
-    int merged = 0;
-    for (const auto& [area, e] : to_merge) {
-      if (!alive[e]) continue;
+    b.v[col.keep] = old;
+    return worst;
+  };
+  const auto relocate = [&](int e) {
+    const auto pos_e = positions(b.v, E[e]);
+    const Vec2 cen = geom::area_moments(pos_e).centroid_m;
+    const double he = h(cen);
+    int best_x = -1;
+    Vec2 best_p = Vec2::Zero();
+    double best_worst = -1.0;
+    for (int x : E[e]) {
+      if (b.place[x].ring >= 0) continue;
+      const std::vector<int> around = mesh.users_of(x);
+      bool movable = true;
+      for (int r : around) movable = movable && !mesh.fixed()[r];
+      if (!movable) continue;
+      const auto worst_score = [&]() {
+        double w = std::numeric_limits<double>::infinity();
+        for (int r : around) {
+          const auto pr = positions(b.v, E[r]);
+          if (!convex_ok(pr, kMinTurn_rad)) return -1.0;
+          w = std::min(w, score(pr));
+        }
+        return w;
+      };
+      const Vec2 old = b.v[x];
+      const double before = worst_score();
+      if (best_worst < before) best_worst = before;
+      // Candidates: the mean of the other vertices of the elements around x, and steps away
+      // from e's centroid.
+      std::vector<Vec2> cand;
+      Vec2 mean = Vec2::Zero();
+      int count = 0;
+      for (int r : around) {
+        for (int y : E[r]) {
+          if (y != x) mean += b.v[y], ++count;
+        }
+      }
+      if (count > 0) cand.push_back(mean / count);
+      Vec2 away = old - cen;
+      if (away.norm() > 0.0) {
+        away.normalize();
+        for (const double f : {0.05, 0.1, 0.2, 0.3, 0.5}) cand.push_back(old + f * he * away);
+      }
+      for (const Vec2& p : cand) {
+        b.v[x] = p;
+        const double w = worst_score();
+        if (w > best_worst) {
+          best_worst = w;
+          best_x = x;
+          best_p = p;
+        }
+      }
+      b.v[x] = old;
+    }
+    if (best_x < 0) return false;
+    b.v[best_x] = best_p;
+    return true;
+  };
+  std::unordered_map<int, int> landfast_group;  // element id -> group of its coast side
+  for (int pass = 0; pass < 30; ++pass) {
+    std::vector<std::pair<double, int>> to_fix;
+    for (int e = 0; e < static_cast<int>(E.size()); ++e) {
+      if (alive[e] && is_bad(e)) to_fix.emplace_back(polygon_area(positions(b.v, E[e])), e);
+    }
+    std::sort(to_fix.begin(), to_fix.end());
+    int changed = 0;
+    for (const auto& [area, e] : to_fix) {
+      if (!alive[e] || !is_bad(e)) continue;
       Mesh::Plan best, plan;
       for (const auto& [k, q] : mesh.neighbours(e)) {
-        if (mesh.plan_merge(e, k, q, plan) && (best.q < 0 || plan.aspect < best.aspect)) {
+        if (mesh.plan_merge(e, k, q, plan) && (best.q < 0 || plan.aspect < best.aspect) &&
+            area_fraction(positions(b.v, plan.U)) <= kMaxMergedAreaFraction) {
           best = plan;
         }
       }
-      if (best.q < 0) continue;
-      mesh.apply(e, best);
-      ++merged;
+      if (best.q >= 0) {
+        mesh.apply(e, best);
+        ++stats.merges;
+        ++changed;
+        continue;
+      }
+      const double own = score(positions(b.v, E[e]));
+      double best_score = own;
+      std::vector<int> A, B;
+      int partner = -1;
+      for (const auto& [k, q] : mesh.neighbours(e)) {
+        const double before = std::min(own, score(positions(b.v, E[q])));
+        double sc = std::max(before, best_score);
+        if (mesh.plan_resplit(e, k, q, score, A, B, sc) && sc > best_score) {
+          best_score = sc;
+          partner = q;
+        }
+      }
+      if (partner >= 0) {
+        mesh.apply_resplit(e, partner, A, B);
+        ++stats.reshapes;
+        ++changed;
+        continue;
+      }
+      // Move one of its interior vertices to where the worst of the elements around it is
+      // best shaped (the vertex's neighbours' mean, or away from e's centroid by up to half a
+      // spacing): a Voronoi vertex that ended up close to a ring side makes a thin piece.
+      if (relocate(e)) {
+        ++stats.relocations;
+        ++changed;
+        continue;
+      }
+      // Shortest side first.
+      const auto pos = positions(b.v, E[e]);
+      std::vector<std::pair<double, int>> sides;
+      for (std::size_t k = 0; k < pos.size(); ++k) {
+        sides.emplace_back((pos[(k + 1) % pos.size()] - pos[k]).norm(), static_cast<int>(k));
+      }
+      std::sort(sides.begin(), sides.end());
+      Mesh::Collapse col;
+      for (const auto& [len, k] : sides) {
+        if (mesh.plan_collapse(e, k, col) && collapse_gain(col) > own) {
+          mesh.apply_collapse(col);
+          ++stats.collapses;
+          ++changed;
+          break;
+        }
+      }
     }
-    stats.merges += merged;
-    if (merged == 0) break;
+    // A pass that still changes a few elements after many is working on elements that will not
+    // come right (each fix makes another elsewhere): from pass 12 on, replace what is left.
+    if (changed != 0 && pass < 12) continue;
+    // Sect. 5's last resort, "replace": a bad element that none of the above could fix and that
+    // lies on the region's boundary becomes part of it. On a coast it is made landfast (an
+    // immovable coast element, as ice in an inlet narrower than the elements would be); on open
+    // sides only, it is left out (open water). Its neighbours are then looked at again.
+    std::vector<int> open = params.open_groups;
+    std::sort(open.begin(), open.end());
+    for (int e = 0; e < static_cast<int>(E.size()); ++e) {
+      if (!alive[e] || mesh.fixed()[e] || !is_bad(e)) continue;
+      std::vector<char> shared(E[e].size(), 0);
+      for (const auto& [k, q] : mesh.neighbours(e)) shared[k] = 1;
+      int coast_group = -1;
+      bool on_boundary = false;
+      for (std::size_t k = 0; k < E[e].size(); ++k) {
+        const int u = E[e][k], w = E[e][(k + 1) % E[e].size()];
+        if (shared[k] || b.place[u].ring < 0 || b.place[w].ring < 0) continue;
+        on_boundary = true;
+        const int g = region.rings[b.place[u].ring].group[b.place[u].side];
+        if (!std::binary_search(open.begin(), open.end(), g) && coast_group < 0) coast_group = g;
+      }
+      if (!on_boundary) {
+        // A piece bridging water narrower than itself, between two or more coast points (its
+        // sides all shared): landfast too, as the ice of such a passage would be.
+        int on_coast = 0;
+        for (int x : E[e]) {
+          if (b.place[x].ring < 0) continue;
+          const int g = region.rings[b.place[x].ring].group[b.place[x].side];
+          if (std::binary_search(open.begin(), open.end(), g)) continue;
+          ++on_coast;
+          if (coast_group < 0) coast_group = g;
+        }
+        if (on_coast < 2) continue;
+      }
+      const double a = polygon_area(positions(b.v, E[e]));
+      if (coast_group >= 0) {
+        mesh.fixed()[e] = 1;
+        landfast_group[e] = coast_group;
+        ++stats.landfast;
+        stats.landfast_area_m2 += a;
+      } else if (on_boundary) {
+        mesh.drop(e);
+        ++stats.dropped_open;
+        stats.dropped_open_area_m2 += a;
+      }
+      ++changed;
+    }
+    if (changed == 0) break;
   }
 
   // ---- collinear clean-up and the final check ----
@@ -939,14 +1290,12 @@ PlanarMesh tessellate(const PlanarRegion& region, const SizeFunction& h,
         }
       }
     }
-    const auto pos = positions(b.v, poly);
-    const Vec2 cen = std::accumulate(pos.begin(), pos.end(), Vec2(Vec2::Zero())) /
-                     static_cast<double>(pos.size());
-    if (polygon_area(pos) < params.min_area_fraction * hexagon_area(h(cen)) ||
-        aspect_ratio(pos) > params.max_aspect_ratio) {
-      ++stats.unmerged;
-    }
+    const bool landfast = mesh.fixed()[e] != 0;
+    if (!landfast && is_bad(e)) ++stats.unmerged;
+    const int group = landfast ? landfast_group.at(e) : -1;
     out.ice.push_back(std::move(poly));
+    out.landfast.push_back(landfast ? 1 : 0);
+    out.landfast_group.push_back(group);
   }
   return out;
 }

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/model/element.hpp"
 #include "meshgen/region.hpp"
 #include "meshgen/size_function.hpp"
 
@@ -23,14 +24,25 @@ struct TessellationParams {
   int smoothing_iterations = 40;
   double min_area_fraction = 0.3;  ///< merge below this x hexagon_area(h)
   double max_aspect_ratio = 4.0;   ///< merge above this diameter / width
+  /// Reshape elements whose time-step ratio (meshgen/timestep.hpp) is below this.
+  double min_dt_ratio = 0.5;
+  model::Material material;      ///< of the ice, for the time-step ratio
+  std::vector<int> open_groups;  ///< boundary groups that are open water (no coast)
 };
 
 struct TessellationStats {
-  int generators = 0;          ///< movable points (inside or near the region)
-  int fixed_points = 0;        ///< frozen points and the outer frame
-  int clipped_cells = 0;       ///< cells cut by a ring
-  int split_pieces = 0;        ///< convex parts made from non-convex pieces
-  int merges = 0;              ///< small or thin pieces merged into a neighbour
+  int generators = 0;     ///< movable points (inside or near the region)
+  int fixed_points = 0;   ///< frozen points and the outer frame
+  int clipped_cells = 0;  ///< cells cut by a ring
+  int split_pieces = 0;   ///< convex parts made from non-convex pieces
+  int merges = 0;         ///< small or thin pieces merged into a neighbour
+  int reshapes = 0;       ///< bad elements re-split with a neighbour along a new chord
+  int collapses = 0;      ///< sides of bad elements collapsed into a point
+  int relocations = 0;    ///< vertices of bad elements moved
+  int landfast = 0;       ///< bad elements on a coast made immovable coast elements
+  double landfast_area_m2 = 0;
+  int dropped_open = 0;  ///< bad elements on open sides left out (open water)
+  double dropped_open_area_m2 = 0;
   int unmerged = 0;            ///< small or thin elements left (no convex merge found)
   int dropped_rings = 0;       ///< rings inside one cell (smaller than an element): removed
   double dropped_area_m2 = 0;  ///< their area (positive: islands added to the ice)
@@ -46,7 +58,11 @@ struct PlanarMesh {
   std::vector<Vec2> v;
   std::vector<BoundaryPlace> place;   ///< per vertex
   std::vector<std::vector<int>> ice;  ///< ice elements, counter-clockwise vertex ids
-  PlanarRegion region;                ///< the region the elements fill (dropped rings removed)
+  /// Per element of `ice`: made landfast by the clean-up (written as an immovable coast element
+  /// of landfast_group; coast elements are still built on its boundary sides behind it).
+  std::vector<char> landfast;
+  std::vector<int> landfast_group;
+  PlanarRegion region;  ///< the region the elements fill (dropped rings removed)
 };
 
 PlanarMesh tessellate(const PlanarRegion& region, const SizeFunction& h,

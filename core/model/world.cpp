@@ -59,8 +59,6 @@ const char* to_string(Channel c) noexcept {
   return "unknown";
 }
 
-namespace {
-
 BodyData derive_body(const Element& e, Equations equations, double radius_m) {
   BodyData b;
   b.mass_kg = e.mass_kg();
@@ -80,7 +78,33 @@ BodyData derive_body(const Element& e, Equations equations, double radius_m) {
   return b;
 }
 
-}  // namespace
+contact::BondSpec bond_spec_between(const Element& ei, int side_i, const Element& ej, int side_j,
+                                    const BondParams& params) {
+  const auto lever = [](const Element& e, int side) {
+    const int n = static_cast<int>(e.vertices_m.size());
+    return (0.5 * (e.vertices_m[side] + e.vertices_m[(side + 1) % n])).norm();
+  };
+  const int ni = static_cast<int>(ei.vertices_m.size());
+  const double width = (ei.vertices_m[(side_i + 1) % ni] - ei.vertices_m[side_i]).norm();
+  const contact::BondSide si{ei.material.youngs_modulus_Pa, ei.material.shear_modulus_Pa,
+                             ei.material.thickness_m, lever(ei, side_i)};
+  const contact::BondSide sj{ej.material.youngs_modulus_Pa, ej.material.shear_modulus_Pa,
+                             ej.material.thickness_m, lever(ej, side_j)};
+  return contact::make_bond_spec(si, sj, width, params.viscosity_N_s_m3, params.normal,
+                                 params.couple);
+}
+
+double contact_rate2(double k_N_m, const BodyData& i, bool free_i, const BodyData& j,
+                     bool free_j) noexcept {
+  double c = 0.0;  // compliance, 1/kg
+  if (free_i) {
+    c += 1.0 / i.mass_kg + i.bounding_radius_m * i.bounding_radius_m / i.spin_inertia_kg_m2;
+  }
+  if (free_j) {
+    c += 1.0 / j.mass_kg + j.bounding_radius_m * j.bounding_radius_m / j.spin_inertia_kg_m2;
+  }
+  return k_N_m * c;
+}
 
 World::World(WorldSpec spec)
     : params_(spec.params),
@@ -147,18 +171,7 @@ BondContact World::make_bond(const Bond& seed) const {
   b.side_j = seed.side_j;
   const Element& ei = elements_[seed.i];
   const Element& ej = elements_[seed.j];
-  const auto lever = [](const Element& e, int side) {
-    const int n = static_cast<int>(e.vertices_m.size());
-    return (0.5 * (e.vertices_m[side] + e.vertices_m[(side + 1) % n])).norm();
-  };
-  const int ni = static_cast<int>(ei.vertices_m.size());
-  const double width = (ei.vertices_m[(seed.side_i + 1) % ni] - ei.vertices_m[seed.side_i]).norm();
-  const contact::BondSide si{ei.material.youngs_modulus_Pa, ei.material.shear_modulus_Pa,
-                             ei.material.thickness_m, lever(ei, seed.side_i)};
-  const contact::BondSide sj{ej.material.youngs_modulus_Pa, ej.material.shear_modulus_Pa,
-                             ej.material.thickness_m, lever(ej, seed.side_j)};
-  b.spec = contact::make_bond_spec(si, sj, width, params_.bond.viscosity_N_s_m3,
-                                   params_.bond.normal, params_.bond.couple);
+  b.spec = bond_spec_between(ei, seed.side_i, ej, seed.side_j, params_.bond);
   const bool coast = ei.kind == ElementKind::coast || ej.kind == ElementKind::coast;
   b.strength = coast ? params_.coast.strength : params_.bond.strength;
   b.permanent = ei.kind == ElementKind::control || ej.kind == ElementKind::control;
@@ -339,28 +352,22 @@ bool World::candidates_stale(double t, const Vector& y) const {
   return false;
 }
 
-double World::max_stiffness_rate2() const {
-  double w2 = 0.0;
-  const auto inv_m = [&](int e) {
-    return motion_[e] == Motion::free ? 1.0 / bodies_[e].mass_kg : 0.0;
+std::vector<double> World::element_stiffness_rate2() const {
+  std::vector<double> w2(elements_.size(), 0.0);
+  const auto add = [&](int i, int j, double k) {
+    const double r = contact_rate2(k, bodies_[i], motion_[i] == Motion::free, bodies_[j],
+                                   motion_[j] == Motion::free);
+    w2[i] = std::max(w2[i], r);
+    w2[j] = std::max(w2[j], r);
   };
-  const auto inv_i = [&](int e) {
-    return motion_[e] == Motion::free ? 1.0 / bodies_[e].spin_inertia_kg_m2 : 0.0;
-  };
-  for (const BondContact& b : bonds_) {
-    // The whole side's spring k w_b acts on the relative motion (an upper bound for either
-    // couple law); rotation adds compliance through the lever r ≈ the element's bounding radius.
-    const double k = std::max(b.spec.k_normal_N_m2, b.spec.k_shear_N_m2) * b.spec.width_m;
-    const double ri = bodies_[b.i].bounding_radius_m, rj = bodies_[b.j].bounding_radius_m;
-    w2 = std::max(w2, k * (inv_m(b.i) + inv_m(b.j) + ri * ri * inv_i(b.i) + rj * rj * inv_i(b.j)));
-  }
-  for (const CollisionContact& c : collisions_) {
-    // A face-on contact of width s̄ has stiffness γ k* b_w² ≈ k* s̄ (eq 19 with A = δ b_w).
-    const double k = c.spec.k_N_m2 * c.spec.mean_side_m;
-    const double ri = bodies_[c.i].bounding_radius_m, rj = bodies_[c.j].bounding_radius_m;
-    w2 = std::max(w2, k * (inv_m(c.i) + inv_m(c.j) + ri * ri * inv_i(c.i) + rj * rj * inv_i(c.j)));
-  }
+  for (const BondContact& b : bonds_) add(b.i, b.j, bond_rate_stiffness_N_m(b.spec));
+  for (const CollisionContact& c : collisions_) add(c.i, c.j, collision_rate_stiffness_N_m(c.spec));
   return w2;
+}
+
+double World::max_stiffness_rate2() const {
+  const std::vector<double> w2 = element_stiffness_rate2();
+  return w2.empty() ? 0.0 : *std::max_element(w2.begin(), w2.end());
 }
 
 }  // namespace qusi::model

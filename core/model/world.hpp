@@ -3,6 +3,7 @@
 // memory). The moving state (q, Ω, energy channels) is the ODE vector of core/model/dynamics.hpp.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -71,6 +72,31 @@ struct BodyData {
   double bounding_radius_m = 0.0;
   contact::CollisionSide collision_side{};
 };
+
+/// The body properties World derives from an element for the given equations (pure).
+BodyData derive_body(const Element& e, Equations equations, double radius_m);
+
+/// Spec of a bond across side_i of ei and side_j of ej (eq 9-10: the series stiffness of the
+/// two sides, levers from each centroid to the side's midpoint, width the side's length). Pure.
+contact::BondSpec bond_spec_between(const Element& ei, int side_i, const Element& ej, int side_j,
+                                    const BondParams& params);
+
+/// ω² of a contact of stiffness k_N_m (N/m) between two bodies, 1/s²: the whole spring acts on
+/// the relative motion, k (1/m_i + 1/m_j + r_i²/I_i + r_j²/I_j), rotation adding compliance
+/// through the lever r ≈ each element's bounding radius; an immovable body (free = false) adds
+/// nothing. An upper bound for either couple law. The estimate behind `qusi run`'s dt limit
+/// 1/ω_max (World::max_stiffness_rate2) and `qusi mesh`'s time-step report (meshgen/timestep).
+double contact_rate2(double k_N_m, const BodyData& i, bool free_i, const BodyData& j,
+                     bool free_j) noexcept;
+/// The k of contact_rate2 for a bond: the whole side's spring, max(k_n, k_s) w_b (eq 9-10).
+inline double bond_rate_stiffness_N_m(const contact::BondSpec& s) noexcept {
+  return std::max(s.k_normal_N_m2, s.k_shear_N_m2) * s.width_m;
+}
+/// The k of contact_rate2 for a collision: a face-on contact of width s̄ has stiffness
+/// γ k* b_w² ≈ k* s̄ (eq 19 with A = δ b_w).
+inline double collision_rate_stiffness_N_m(const contact::CollisionSpec& s) noexcept {
+  return s.k_N_m2 * s.mean_side_m;
+}
 
 /// A bond (joint) between two elements' sides.
 struct BondContact {
@@ -185,6 +211,9 @@ class World {
   BondContact make_bond(const Bond& seed) const;
   /// Largest k/m of the bonds and candidate contacts: ω²_max for the dt check (1/s²).
   double max_stiffness_rate2() const;
+  /// Per element, the largest contact_rate2 of the bonds and candidate contacts it is part of
+  /// (1/s²; 0 for an element without any): which elements set ω²_max.
+  std::vector<double> element_stiffness_rate2() const;
   /// τ of eq 21-23 in force (collision.cap_time_s, or its default from the case's dt).
   double cap_time_s() const noexcept { return cap_time_s_; }
 
