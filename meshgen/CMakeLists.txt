@@ -8,8 +8,8 @@ set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(CGAL REQUIRED)
 
 qusi_library(qusi_meshgen
-  SOURCES spec.cpp cut.cpp gshhg.cpp projection.cpp region.cpp size_function.cpp delaunay.cpp
-          tessellate.cpp timestep.cpp coast.cpp mesh.cpp quality.cpp
+  SOURCES spec.cpp cut.cpp gshhg.cpp projection.cpp region.cpp segment_tree.cpp size_function.cpp
+          delaunay.cpp tessellate.cpp timestep.cpp coast.cpp mesh.cpp quality.cpp
   DEPS qusi_core
   PRIVATE_DEPS tomlplusplus::tomlplusplus PROJ::proj CGAL::CGAL nlohmann_json::nlohmann_json)
 # The report's plot script (scripts/plot_mesh.py), located from the source tree.

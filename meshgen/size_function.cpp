@@ -15,12 +15,18 @@ double segment_distance(const geom::Vec2& x, const geom::Vec2& a, const geom::Ve
 }
 }  // namespace
 
-SizeFunction::SizeFunction(double far_spacing_m, std::vector<SizeFeature> features)
+SizeFunction::SizeFunction(double far_spacing_m, std::vector<SizeFeature> features,
+                           std::vector<GradedSegment> graded)
     : far_(far_spacing_m), min_(far_spacing_m), f_(std::move(features)) {
   for (const SizeFeature& f : f_) {
     min_ = std::min(min_, f.spacing_m);
     lip_ = std::max(lip_, f.growth);
   }
+  for (const GradedSegment& s : graded) {
+    min_ = std::min(min_, s.spacing_m);
+    lip_ = std::max(lip_, s.growth);
+  }
+  graded_ = SegmentTree(std::move(graded));
 }
 
 double SizeFunction::operator()(const geom::Vec2& x) const noexcept {
@@ -47,7 +53,7 @@ double SizeFunction::operator()(const geom::Vec2& x) const noexcept {
     }
     h = std::min(h, f.spacing_m + f.growth * d);
   }
-  return h;
+  return graded_.min_graded(x, h);
 }
 
 }  // namespace qusi::meshgen

@@ -3,14 +3,19 @@
 // others"). h is the distance between neighbouring element centres; a hexagon of spacing h has
 // area (sqrt 3 / 2) h^2.
 //
-// h(x) = min(h_far, min over features f of (h_f + g_f d_f(x))), with d_f the distance to a point,
-// a polyline, or a polygon (0 inside it). h is Lipschitz with constant max g_f, which bounds how
-// fast neighbouring elements change size.
+// h(x) = min(h_far, min over features f of (h_f + g_f d_f(x)), min over graded segments k of
+// (s_k + g_k d_k(x))), with d_f the distance to a point, a polyline, or a polygon (0 inside it)
+// and d_k the distance to segment k. The features are the spec's few [[size.refine]] entries;
+// the graded segments are the many coast sides ([size.coast]) and the sides of kept islands,
+// searched through a bounding-volume hierarchy (meshgen/segment_tree.hpp) because h is
+// evaluated for every candidate point, smoothing edge and merge test. h is Lipschitz with
+// constant max(g_f, g_k), which bounds how fast neighbouring elements change size.
 #pragma once
 
 #include <vector>
 
 #include "core/geom/types.hpp"
+#include "meshgen/segment_tree.hpp"
 
 namespace qusi::meshgen {
 
@@ -24,7 +29,8 @@ struct SizeFeature {
 
 class SizeFunction {
  public:
-  SizeFunction(double far_spacing_m, std::vector<SizeFeature> features);
+  SizeFunction(double far_spacing_m, std::vector<SizeFeature> features,
+               std::vector<GradedSegment> graded = {});
   double operator()(const geom::Vec2& x) const noexcept;
   double min_spacing() const noexcept { return min_; }
   double max_spacing() const noexcept { return far_; }
@@ -35,6 +41,7 @@ class SizeFunction {
   double min_;
   double lip_ = 0.0;
   std::vector<SizeFeature> f_;
+  SegmentTree graded_;
 };
 
 /// Area of a regular hexagon whose centre spacing is h: the target element area.
