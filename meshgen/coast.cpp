@@ -163,7 +163,12 @@ std::vector<CoastElement> coast_elements(PlanarMesh& mesh, const SizeFunction& h
     }
     std::vector<int> bad;
     for (std::size_t i = 0; i < quads.size(); ++i) {
-      bool good = convex_ok(qs[i], kMinTurn_rad);
+      // A wall thinner than 1e-3 of the local spacing stops no ice and its landward vertices can
+      // coincide on the sphere (depths are halved per bad neighbour, so they reach 1e-10 of h):
+      // such a side gets no coast element rather than a degenerate one.
+      const Quad& qi = quads[i];
+      bool good = depth[qi.u] >= 1e-3 * h(mesh.v[qi.u]) && depth[qi.v] >= 1e-3 * h(mesh.v[qi.v]) &&
+                  convex_ok(qs[i], kMinTurn_rad);
       if (good) {
         for (int e : ice_grid.query(qs[i])) {
           if (overlap(qs[i], ice_pos[e])) {
