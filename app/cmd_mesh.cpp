@@ -83,7 +83,30 @@ int run_mesh(const MeshOptions& opt) {
             << "bonds               " << q.bonds << " found (" << q.shared_sides
             << " shared sides expected, " << q.ice_coast_bonds << " ice-coast), "
             << q.bond_violations << " violations\n"
-            << "clean-up            " << m.tess.split_pieces << " convex parts; " << m.tess.merges
+            << "islands             " << m.islands.kept << " kept as coast";
+  if (m.islands.kept > 0) {
+    std::cout << " (smallest " << num(m.islands.smallest_kept_area_m2 * 1e-6) << " km2";
+    if (m.islands.smallest_spacing_m > 0.0) {
+      std::cout << ", refined to " << num(m.islands.smallest_spacing_m * 1e-3) << " km";
+    }
+    std::cout << ")";
+  }
+  std::cout << ", " << m.islands.dropped << " below min_island_area_km2 = "
+            << num(spec.min_island_area_km2) << " left out ("
+            << num(m.islands.dropped_area_m2 * 1e-6) << " km2)";
+  if (m.islands.lost > 0) std::cout << ", " << m.islands.lost << " LOST under ice (a bug)";
+  std::cout << "\n";
+  if (m.landfast.polygons > 0) {
+    std::cout << "landfast ice        " << m.landfast.polygons << " polygon(s), "
+              << num(m.landfast.removed_area_m2 * 1e-6) << " km2 of water removed, "
+              << m.landfast.sides << " outline sides along the edge\n";
+  }
+  if (m.coast_refinement_sides > 0) {
+    std::cout << "coast refinement    " << num(spec.coast_refine.spacing_m * 1e-3)
+              << " km at the coast, growth " << num(spec.coast_refine.growth) << " ("
+              << m.coast_refinement_sides << " outline sides)\n";
+  }
+  std::cout << "clean-up            " << m.tess.split_pieces << " convex parts; " << m.tess.merges
             << " merges, " << m.tess.reshapes << " re-splits, " << m.tess.relocations
             << " vertex moves, " << m.tess.collapses << " side collapses; " << q.landfast
             << " made landfast (" << num(q.landfast_area_m2 * 1e-6) << " km2), "
@@ -121,7 +144,8 @@ int run_mesh(const MeshOptions& opt) {
                      "domain has no features narrower than the spacing there (finer spacing "
                      "or simplify_fraction)");
   }
-  return (q.overlaps == 0 && q.coverage_error < 1e-9) ? kOk : kChecksFailed;
+  return (q.overlaps == 0 && q.coverage_error < 1e-9 && m.islands.lost == 0) ? kOk
+                                                                              : kChecksFailed;
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "core/geom/sphere.hpp"
 #include "core/model/errors.hpp"
 #include "meshgen/gshhg.hpp"
+#include "meshgen/landfast.hpp"
 #include "meshgen/size_function.hpp"
 
 namespace qusi::meshgen {
@@ -70,6 +71,7 @@ MeshResult generate_mesh(const MeshSpec& spec) {
   LonLatDeg centre = spec.centre;
   double min_spacing = spec.spacing_m;
   for (const Refinement& r : spec.refine) min_spacing = std::min(min_spacing, r.spacing_m);
+  if (spec.coast_refine.enabled) min_spacing = std::min(min_spacing, spec.coast_refine.spacing_m);
   if (spec.domain == DomainKind::polygon) {
     int side = 0;
     geom::Vec3 sum = geom::Vec3::Zero();
@@ -95,13 +97,14 @@ MeshResult generate_mesh(const MeshSpec& spec) {
     const std::string file = gshhg_file(spec.gshhg_dir, spec.resolution);
     GshhgWater water;
     try {
-      water = read_gshhg_water(file, box, spec.min_island_area_km2);
+      // Every island is read: min_island_area_km2 is applied below to the islands' areas on
+      // the sphere as meshed, so that what is left out can be counted and measured.
+      water = read_gshhg_water(file, box, 0.0);
     } catch (const InputError& e) {
       throw InputError(spec.source + ": [domain]: " + e.what());
     }
-    res.domain_note = file + ": " + std::to_string(water.shoreline_points) +
-                      " shoreline points in the box, " + std::to_string(water.skipped_islands) +
-                      " islands skipped";
+    res.domain_note =
+        file + ": " + std::to_string(water.shoreline_points) + " shoreline points in the box";
     for (auto& r : water.rings) {
       rings.push_back(std::move(r.points));
       groups.push_back(std::move(r.group));
@@ -134,10 +137,13 @@ MeshResult generate_mesh(const MeshSpec& spec) {
     }
     region.rings.push_back(std::move(clean));
   }
+  std::vector<int> source_ring(region.rings.size());  // index in the spec / GSHHG rings
+  for (std::size_t r = 0; r < source_ring.size(); ++r) source_ring[r] = static_cast<int>(r);
   const auto ring_name = [&](int r) {
-    if (spec.domain == DomainKind::gshhg) return "water ring " + std::to_string(r);
-    return r == 0 ? std::string("outer ring (outer_lonlat_deg)")
-                  : "island " + std::to_string(r - 1) + " (islands_lonlat_deg)";
+    const int q = source_ring[r];
+    if (spec.domain == DomainKind::gshhg) return "water ring " + std::to_string(q);
+    return q == 0 ? std::string("outer ring (outer_lonlat_deg)")
+                  : "island " + std::to_string(q - 1) + " (islands_lonlat_deg)";
   };
   if (spec.domain == DomainKind::polygon) {
     // Ice on the left: the outer ring counter-clockwise, islands clockwise (seen from above).
@@ -145,6 +151,30 @@ MeshResult generate_mesh(const MeshSpec& spec) {
       const double a = signed_area(region.rings[r]);
       if ((r == 0) != (a > 0.0)) region.rings[r] = reversed(region.rings[r]);
     }
+  }
+  // Islands (clockwise rings) below the threshold are left out before anything else looks at
+  // them; the plane area is the area on the sphere in the default (equal-area) projection.
+  {
+    const double min_area_m2 = 1e6 * spec.min_island_area_km2;
+    PlanarRegion kept;
+    std::vector<int> kept_source;
+    for (std::size_t r = 0; r < region.rings.size(); ++r) {
+      const double a = signed_area(region.rings[r]);
+      // Polygon domains: a degenerate island of the user's is refused below, not dropped.
+      // GSHHG: an island reduced to fewer than 3 points by the resolution is dropped.
+      const bool drop = spec.domain == DomainKind::polygon
+                            ? r > 0 && region.rings[r].p.size() >= 3 && a < 0.0 && -a < min_area_m2
+                            : region.rings[r].p.size() < 3 || (a <= 0.0 && -a < min_area_m2);
+      if (drop) {
+        ++res.islands.dropped;
+        res.islands.dropped_area_m2 += std::abs(a);
+        continue;
+      }
+      kept.rings.push_back(std::move(region.rings[r]));
+      kept_source.push_back(source_ring[r]);
+    }
+    region = std::move(kept);
+    source_ring = std::move(kept_source);
   }
   if (const std::string f = region_fault(region, ring_name); !f.empty()) {
     bad_domain(spec, f, "closed, simple rings with nonzero area that do not cross each other");
@@ -165,6 +195,36 @@ MeshResult generate_mesh(const MeshSpec& spec) {
       }
     }
   }
+  // ---- landfast ice: subtracted from the water, its edge a coast of its own ----
+  if (!spec.landfast.empty()) {
+    std::vector<LandfastPolygon> polys;
+    for (const Landfast& l : spec.landfast) {
+      std::vector<LonLatDeg> pts;
+      for (std::size_t k = 0; k < l.ring.size(); ++k) {
+        densify_arc(l.ring[k], l.ring[(k + 1) % l.ring.size()], 0.5 * min_spacing, spec.radius_m,
+                    pts);
+      }
+      LandfastPolygon lp;
+      lp.group = l.group;
+      lp.name = l.name;
+      for (const LonLatDeg& p : pts) {
+        const Vec2 q = proj.forward_deg(p.lon_deg, p.lat_deg);
+        if (lp.p.empty() || !(lp.p.back() == q)) lp.p.push_back(q);
+      }
+      while (lp.p.size() > 1 && lp.p.front() == lp.p.back()) lp.p.pop_back();
+      polys.push_back(std::move(lp));
+    }
+    LandfastResult lf = subtract_landfast(region, polys);
+    if (!lf.fault.empty()) {
+      bad_domain(spec, lf.fault,
+                 "[[domain.landfast]] polygons that are simple rings, overlap the water and "
+                 "leave some of it");
+    }
+    region = std::move(lf.region);
+    res.landfast.polygons = static_cast<int>(polys.size());
+    res.landfast.removed_area_m2 = lf.removed_area_m2;
+    res.landfast.sides = lf.landfast_sides;
+  }
   res.input_region = region;
 
   // ---- the size function (Fig. 5b) ----
@@ -177,7 +237,51 @@ MeshResult generate_mesh(const MeshSpec& spec) {
     f.growth = r.growth;
     features.push_back(std::move(f));
   }
-  const SizeFunction h(spec.spacing_m, std::move(features));
+  std::vector<GradedSegment> graded;
+  if (spec.coast_refine.enabled) {
+    // Distance to the coast: every outline side that gets coast elements (not open water).
+    std::vector<int> open = spec.open_groups;
+    std::sort(open.begin(), open.end());
+    for (const PlanarRing& r : region.rings) {
+      const std::size_t n = r.p.size();
+      for (std::size_t k = 0; k < n; ++k) {
+        if (std::binary_search(open.begin(), open.end(), r.group[k])) continue;
+        graded.push_back(
+            {r.p[k], r.p[(k + 1) % n], spec.coast_refine.spacing_m, spec.coast_refine.growth});
+      }
+    }
+    res.coast_refinement_sides = static_cast<int>(graded.size());
+  }
+  for (const PlanarRing& r : region.rings) {
+    const double a = signed_area(r);
+    if (a >= 0.0) continue;  // not an island
+    ++res.islands.kept;
+    if (res.islands.smallest_kept_area_m2 == 0.0 || -a < res.islands.smallest_kept_area_m2) {
+      res.islands.smallest_kept_area_m2 = -a;
+    }
+    // Spacing at most diameter_fraction x the island's diameter on its sides, so that no cell
+    // can hold the whole ring (docs/meshgen.md). The diameter is at least the larger side of
+    // the ring's box: islands for which even that gives the far-field spacing need no term.
+    Vec2 lo = r.p[0], hi = r.p[0];
+    for (const Vec2& q : r.p) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+    if (spec.islands.diameter_fraction * (hi - lo).maxCoeff() >= spec.spacing_m) continue;
+    double d2 = 0.0;
+    for (std::size_t i = 0; i < r.p.size(); ++i) {
+      for (std::size_t j = i + 1; j < r.p.size(); ++j) {
+        d2 = std::max(d2, (r.p[i] - r.p[j]).squaredNorm());
+      }
+    }
+    const double s = spec.islands.diameter_fraction * std::sqrt(d2);
+    if (s >= spec.spacing_m) continue;
+    if (res.islands.smallest_spacing_m == 0.0 || s < res.islands.smallest_spacing_m) {
+      res.islands.smallest_spacing_m = s;
+    }
+    const std::size_t n = r.p.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      graded.push_back({r.p[k], r.p[(k + 1) % n], s, spec.islands.growth});
+    }
+  }
+  const SizeFunction h(spec.spacing_m, std::move(features), std::move(graded));
   res.min_spacing_m = h.min_spacing();
   res.max_spacing_m = h.max_spacing();
   if (spec.simplify_fraction > 0.0) {
@@ -201,6 +305,15 @@ MeshResult generate_mesh(const MeshSpec& spec) {
   res.planar = tessellate(region, h, tp, res.tess);
   if (res.planar.ice.empty()) {
     bad_domain(spec, "no element fits in the domain", "a domain larger than the spacing");
+  }
+  // Islands lost by the simplification or dropped by the tessellation as smaller than a cell:
+  // covered with ice. The island term above exists to make this impossible; the report and the
+  // exit code say so if it happens.
+  {
+    int before = 0, after = 0;
+    for (const PlanarRing& r : res.input_region.rings) before += signed_area(r) < 0.0;
+    for (const PlanarRing& r : res.planar.region.rings) after += signed_area(r) < 0.0;
+    res.islands.lost = before - after;
   }
   CoastParams cp;
   cp.depth_factor = spec.coast_depth_factor;

@@ -16,6 +16,23 @@
 
 namespace qusi::meshgen {
 
+/// Islands (rings of land inside the water, clockwise in the plane): those below the spec's
+/// min_island_area_km2 are left out before any element is made; the others are kept as coast.
+struct IslandStats {
+  int kept = 0;
+  double smallest_kept_area_m2 = 0.0;  ///< 0 when none is kept
+  double smallest_spacing_m = 0.0;     ///< the finest island refinement term (0: none needed)
+  int dropped = 0;                     ///< below the threshold
+  double dropped_area_m2 = 0.0;
+  int lost = 0;  ///< kept islands the tessellation still covered with ice (a bug: must be 0)
+};
+
+struct LandfastStats {
+  int polygons = 0;
+  double removed_area_m2 = 0.0;  ///< water taken by the landfast ice
+  int sides = 0;                 ///< outline sides along landfast edges
+};
+
 struct MeshResult {
   model::ElementFile file;  ///< ice elements first, then coast elements
   PlanarMesh planar;        ///< planar vertices (including landward coast vertices) and ice
@@ -24,6 +41,9 @@ struct MeshResult {
   std::string projection;     ///< PROJ definition
   TessellationStats tess;
   CoastStats coast_stats;
+  IslandStats islands;
+  LandfastStats landfast;
+  int coast_refinement_sides = 0;  ///< outline sides in the [size.coast] term (0: no term)
   double min_spacing_m = 0.0, max_spacing_m = 0.0;
   /// Target spacing h at each element's plane centroid, in element-file order (m).
   std::vector<double> spacing_m;

@@ -247,6 +247,16 @@ std::string report_json(const MeshResult& m, const QualityReport& q, const std::
                 {"ice_coast", q.ice_coast_bonds},
                 {"violations", q.bond_violations},
                 {"max_mismatch_m", q.max_bond_mismatch_m}};
+  j["islands"] = {{"kept", m.islands.kept},
+                  {"smallest_kept_area_km2", m.islands.smallest_kept_area_m2 * 1e-6},
+                  {"smallest_spacing_km", m.islands.smallest_spacing_m * 1e-3},
+                  {"dropped_below_threshold", m.islands.dropped},
+                  {"dropped_area_km2", m.islands.dropped_area_m2 * 1e-6},
+                  {"lost", m.islands.lost}};
+  j["landfast_ice"] = {{"polygons", m.landfast.polygons},
+                   {"removed_water_km2", m.landfast.removed_area_m2 * 1e-6},
+                   {"outline_sides", m.landfast.sides}};
+  j["coast_refinement_sides"] = m.coast_refinement_sides;
   const TessellationStats& t = m.tess;
   j["stages"] = {{"generators", t.generators},
                  {"fixed_points", t.fixed_points},

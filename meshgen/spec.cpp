@@ -1,5 +1,7 @@
 #include "meshgen/spec.hpp"
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -19,11 +21,15 @@ constexpr std::string_view kTopKeys[] = {"format", "version",  "domain",   "proj
                                          "sphere", "quality"};
 constexpr std::string_view kDomainKeys[] = {
     "kind",        "outer_lonlat_deg", "islands_lonlat_deg",  "lon_min_deg", "lon_max_deg",
-    "lat_min_deg", "lat_max_deg",      "min_island_area_km2", "resolution",  "gshhg_dir"};
+    "lat_min_deg", "lat_max_deg",      "min_island_area_km2", "resolution",  "gshhg_dir",
+    "landfast"};
+constexpr std::string_view kLandfastKeys[] = {"lonlat_deg", "file", "group"};
 constexpr std::string_view kDomainKinds[] = {"polygon", "gshhg"};
 constexpr std::string_view kProjectionKeys[] = {"kind", "centre_lonlat_deg"};
 constexpr std::string_view kProjectionKinds[] = {"laea", "stere", "gnom"};
-constexpr std::string_view kSizeKeys[] = {"spacing_km", "refine"};
+constexpr std::string_view kSizeKeys[] = {"spacing_km", "refine", "coast", "islands"};
+constexpr std::string_view kSizeCoastKeys[] = {"spacing_km", "growth"};
+constexpr std::string_view kSizeIslandKeys[] = {"diameter_fraction", "growth"};
 constexpr std::string_view kRefineKeys[] = {"kind", "lonlat_deg", "spacing_km", "growth"};
 constexpr std::string_view kRefineKinds[] = {"point", "line", "polygon"};
 constexpr std::string_view kElementKeys[] = {
@@ -34,7 +40,8 @@ constexpr std::string_view kMaterialKeys[] = {"thickness_m", "density_kg_m3", "y
                                               "shear_modulus_Pa"};
 constexpr std::string_view kSphereKeys[] = {"radius_m"};
 constexpr std::string_view kQualityKeys[] = {"min_dt_ratio"};
-constexpr std::string_view kBoxEdgeNames[] = {"south", "east", "north", "west"};
+constexpr std::string_view kBoxEdgeNames[] = {"south", "east", "north", "west", "landfast"};
+constexpr std::string_view kPolygonGroupNames[] = {"landfast"};
 
 struct Reader {
   const MeshSpec& spec;
@@ -44,10 +51,12 @@ struct Reader {
     return n ? tu::at(s, *n) : s;
   }
 
+  /// Table `name` of `root`; `path` is its dotted name in messages (default: name).
   const toml::table* table(const toml::table& root, std::string_view name,
-                           std::span<const std::string_view> keys, bool required) const {
+                           std::span<const std::string_view> keys, bool required,
+                           std::string_view path = {}) const {
     const toml::node* n = root.get(name);
-    const std::string tname = "[" + std::string(name) + "]";
+    const std::string tname = "[" + std::string(path.empty() ? name : path) + "]";
     if (n == nullptr) {
       if (required) tu::fail(site("", name, nullptr), "missing", "a " + tname + " table");
       return nullptr;
@@ -119,6 +128,125 @@ struct Reader {
   }
 };
 
+/// A ring from a text file: one point per line, longitude then latitude in degrees separated by
+/// blanks or a comma; '#' starts a comment; blank lines are skipped; closed (the last point
+/// repeats the first). Returned without the repeat.
+std::vector<LonLatDeg> ring_file(const std::filesystem::path& path, const tu::Site& s) {
+  constexpr std::string_view allowed =
+      "a text file with one 'lon_deg lat_deg' pair per line (lon in [-180, 360], lat in [-90, "
+      "90]; '#' comments), at least 4 points, the last repeating the first (docs/meshgen.md)";
+  std::ifstream in(path, std::ios::binary);
+  if (!in) tu::fail(s, "cannot open " + path.string(), allowed);
+  std::vector<LonLatDeg> out;
+  std::string text;
+  int line = 0;
+  while (std::getline(in, text)) {
+    ++line;
+    const std::string where = path.string() + " line " + std::to_string(line);
+    if (const auto hash = text.find('#'); hash != std::string::npos) text.resize(hash);
+    std::replace(text.begin(), text.end(), ',', ' ');
+    std::replace(text.begin(), text.end(), '\t', ' ');
+    std::replace(text.begin(), text.end(), '\r', ' ');
+    double v[2] = {0.0, 0.0};
+    int count = 0;
+    const char* p = text.data();
+    const char* end = text.data() + text.size();
+    while (true) {
+      while (p < end && *p == ' ') ++p;
+      if (p == end) break;
+      double x = 0.0;
+      const auto r = std::from_chars(p, end, x);
+      if (r.ec != std::errc() || (r.ptr < end && *r.ptr != ' ') || !std::isfinite(x)) {
+        tu::fail(s, where + ": '" + text + "' is not two numbers", allowed);
+      }
+      if (count < 2) v[count] = x;
+      ++count;
+      p = r.ptr;
+    }
+    if (count == 0) continue;
+    if (count != 2) {
+      tu::fail(s, where + ": " + std::to_string(count) + " numbers instead of 2", allowed);
+    }
+    if (v[0] < -180.0 || v[0] > 360.0 || v[1] < -90.0 || v[1] > 90.0) {
+      tu::fail(s, where + ": [" + tu::format_number(v[0]) + ", " + tu::format_number(v[1]) +
+                      "] is out of range",
+               allowed);
+    }
+    out.push_back({v[0], v[1]});
+  }
+  if (out.size() < 4) {
+    tu::fail(s, path.string() + " has " + std::to_string(out.size()) + " point(s)", allowed);
+  }
+  if (!(out.front() == out.back())) {
+    tu::fail(s, path.string() + ": the ring is open (the last point does not repeat the first)",
+             allowed);
+  }
+  out.pop_back();
+  return out;
+}
+
+/// [[domain.landfast]]: polygons of landfast ice, each inline (lonlat_deg) or from a file.
+void read_landfast(const Reader& rd, const toml::table& dom, MeshSpec& spec) {
+  const toml::node* lf = dom.get("landfast");
+  if (lf == nullptr) return;
+  const toml::array* a = lf->as_array();
+  if (a == nullptr || !a->is_array_of_tables()) {
+    tu::fail(rd.site("[domain]", "landfast", lf), "is not an array of tables",
+             "[[domain.landfast]] tables");
+  }
+  int domain_sides = 0;
+  for (const auto& r : spec.rings) domain_sides += static_cast<int>(r.size());
+  const bool gshhg = spec.domain == DomainKind::gshhg;
+  const int lo = gshhg ? kGshhgLandfastGroupBase : 1 + domain_sides;
+  const int hi = gshhg ? kShorelineGroupBase - 1 : 100000000;
+  const std::string range = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                            "] (" +
+                            (gshhg ? std::string("box edges are 1-4, shorelines 100 and above")
+                                   : "the domain polygon's sides are 1-" +
+                                         std::to_string(domain_sides)) +
+                            "), not another landfast polygon's group";
+  int k = 0;
+  for (const toml::node& n : *a) {
+    const std::string tname = "[[domain.landfast]] " + std::to_string(k);
+    const toml::table& t = *n.as_table();
+    tu::check_keys(t, kLandfastKeys, rd.site(tname, "", &n));
+    Landfast l;
+    l.name = tname;
+    const toml::node* w = t.get("lonlat_deg");
+    const toml::node* f = t.get("file");
+    constexpr std::string_view one_of =
+        "either lonlat_deg (a closed ring of [lon_deg, lat_deg] pairs) or file (a file of "
+        "'lon_deg lat_deg' lines), not both";
+    if (w != nullptr && f != nullptr) tu::fail(rd.site(tname, "file", f), "given with lonlat_deg", one_of);
+    if (w == nullptr && f == nullptr) tu::fail(rd.site(tname, "lonlat_deg", &n), "missing", one_of);
+    if (w != nullptr) {
+      l.ring = rd.ring(*w, rd.site(tname, "lonlat_deg", w));
+    } else {
+      const tu::Site fs = rd.site(tname, "file", f);
+      std::filesystem::path path(tu::read_string(*f, fs, "a file name"));
+      if (path.is_relative()) path = std::filesystem::path(spec.source).parent_path() / path;
+      l.ring = ring_file(path, fs);
+      l.name += " (" + path.string() + ")";
+    }
+    l.group = (gshhg ? kGshhgLandfastGroupBase : 1 + domain_sides) + k;
+    const toml::node* g = t.get("group");
+    const tu::Site gs = rd.site(tname, "group", g ? g : &n);
+    if (g != nullptr) {
+      const std::int64_t v = tu::read_integer(*g, gs, range);
+      if (v < lo || v > hi) tu::fail(gs, "is " + std::to_string(v), range);
+      l.group = static_cast<int>(v);
+    }
+    for (const Landfast& other : spec.landfast) {
+      if (other.group == l.group) {
+        tu::fail(gs, "group " + std::to_string(l.group) + " is also " + other.name + "'s", range);
+      }
+    }
+    if (l.group > hi) tu::fail(gs, "default group " + std::to_string(l.group) + " is too large", range);
+    spec.landfast.push_back(std::move(l));
+    ++k;
+  }
+}
+
 }  // namespace
 
 MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
@@ -160,9 +288,11 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
     }
   };
   if (spec.domain == DomainKind::polygon) {
-    for (std::string_view key : {"lon_min_deg", "lon_max_deg", "lat_min_deg", "lat_max_deg",
-                                 "resolution", "gshhg_dir", "min_island_area_km2"}) {
-      forbid(key, "with kind = \"polygon\": outer_lonlat_deg, islands_lonlat_deg");
+    for (std::string_view key :
+         {"lon_min_deg", "lon_max_deg", "lat_min_deg", "lat_max_deg", "resolution", "gshhg_dir"}) {
+      forbid(key,
+             "with kind = \"polygon\": outer_lonlat_deg, islands_lonlat_deg, "
+             "min_island_area_km2, landfast");
     }
     const toml::node* o = dom.get("outer_lonlat_deg");
     if (o == nullptr) {
@@ -180,7 +310,7 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
     for (std::string_view key : {"outer_lonlat_deg", "islands_lonlat_deg"}) {
       forbid(key,
              "with kind = \"gshhg\": lon_min_deg, lon_max_deg, lat_min_deg, lat_max_deg, "
-             "resolution, min_island_area_km2, gshhg_dir");
+             "resolution, gshhg_dir, min_island_area_km2, landfast");
     }
     spec.lon_min_deg = rd.number(dom, "[domain]", "lon_min_deg", -180.0, 360.0, true, 0.0);
     spec.lon_max_deg = rd.number(dom, "[domain]", "lon_max_deg", -180.0, 360.0, true, 0.0);
@@ -200,8 +330,6 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
                "wide (lon_max_deg < lon_min_deg crosses the antimeridian)");
     }
     spec.lon_max_deg = spec.lon_min_deg + width;
-    spec.min_island_area_km2 =
-        rd.number(dom, "[domain]", "min_island_area_km2", 0.0, 1e9, false, 0.0);
     if (const toml::node* r = dom.get("resolution")) {
       constexpr std::string_view kRes[] = {"c", "l", "i", "h", "f"};
       spec.resolution = kRes[tu::read_name(*r, kRes, rd.site("[domain]", "resolution", r))][0];
@@ -210,6 +338,10 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
       spec.gshhg_dir = tu::read_string(*g, rd.site("[domain]", "gshhg_dir", g), "a directory");
     }
   }
+
+  spec.min_island_area_km2 =
+      rd.number(dom, "[domain]", "min_island_area_km2", 0.0, 1e9, false, spec.min_island_area_km2);
+  read_landfast(rd, dom, spec);
 
   // [projection]
   if (const toml::table* pt = rd.table(root, "projection", kProjectionKeys, false)) {
@@ -261,6 +393,20 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
     }
   }
 
+  if (const toml::table* ct = rd.table(size, "coast", kSizeCoastKeys, false, "size.coast")) {
+    spec.coast_refine.enabled = true;
+    spec.coast_refine.spacing_m =
+        1e3 * rd.number(*ct, "[size.coast]", "spacing_km", 1e-3, 1e4, true, 0.0, true);
+    spec.coast_refine.growth = rd.number(*ct, "[size.coast]", "growth", 0.01, 2.0, false, 0.2);
+  }
+  if (const toml::table* it = rd.table(size, "islands", kSizeIslandKeys, false, "size.islands")) {
+    spec.islands.diameter_fraction = rd.number(*it, "[size.islands]", "diameter_fraction",
+                                               kMinIslandFraction, kMaxIslandFraction, false,
+                                               spec.islands.diameter_fraction);
+    spec.islands.growth =
+        rd.number(*it, "[size.islands]", "growth", 0.01, 2.0, false, spec.islands.growth);
+  }
+
   // [elements]
   if (const toml::table* et = rd.table(root, "elements", kElementKeys, false)) {
     spec.perturbation = rd.number(*et, "[elements]", "perturbation", 0.0, 0.35, false, 0.2);
@@ -309,13 +455,23 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
       const std::string allowed =
           spec.domain == DomainKind::gshhg
               ? "an array of group numbers (1 south, 2 east, 3 north, 4 west box edges; 100 + "
-                "GSHHS id for shorelines) or the names south, east, north, west"
-              : "an array of group numbers (1 + side number of the domain polygon)";
+                "GSHHS id for shorelines; landfast groups) or the names south, east, north, "
+                "west, landfast"
+              : "an array of group numbers (1 + side number of the domain polygon; landfast "
+                "groups) or the name landfast";
       const toml::array* a = n->as_array();
       if (a == nullptr) tu::fail(s, "is " + std::string(tu::type_name(*n)), allowed);
       for (const toml::node& g : *a) {
-        if (g.is_string() && spec.domain == DomainKind::gshhg) {
-          out.push_back(1 + static_cast<int>(tu::read_name(g, kBoxEdgeNames, tu::at(s, g))));
+        if (g.is_string()) {
+          const std::size_t k =
+              spec.domain == DomainKind::gshhg
+                  ? tu::read_name(g, kBoxEdgeNames, tu::at(s, g))
+                  : 4 + tu::read_name(g, kPolygonGroupNames, tu::at(s, g));
+          if (k < 4) {
+            out.push_back(1 + static_cast<int>(k));
+          } else {  // "landfast": every landfast polygon's group
+            for (const Landfast& l : spec.landfast) out.push_back(l.group);
+          }
         } else {
           const std::int64_t v = tu::read_integer(g, tu::at(s, g), allowed);
           if (v < 1 || v > 100000000) tu::fail(tu::at(s, g), "is " + std::to_string(v), allowed);
@@ -346,6 +502,13 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
   if (const toml::table* qt = rd.table(root, "quality", kQualityKeys, false)) {
     spec.min_dt_ratio =
         rd.number(*qt, "[quality]", "min_dt_ratio", 0.0, 0.9, false, spec.min_dt_ratio);
+  }
+  for (const Landfast& l : spec.landfast) {
+    if (l.group == spec.ice_group) {
+      tu::fail(rd.site("[elements]", "group", nullptr),
+               "is " + std::to_string(l.group) + ", the group of " + l.name,
+               "an ice group that is no boundary's group");
+    }
   }
   return spec;
 }

@@ -32,10 +32,38 @@ struct Refinement {
   int line = 0;
 };
 
+/// Refinement along the coast (the sides that get coast elements): spacing s at the coast,
+/// growing by `growth` per metre of distance from it.
+struct CoastRefinement {
+  bool enabled = false;
+  double spacing_m = 0.0;
+  double growth = 0.2;
+};
+
+/// Islands kept as coast: each island's sides are a size-function term with spacing
+/// diameter_fraction x the island's diameter on them, growing by `growth` per metre, so that
+/// its ring crosses several Voronoi cells and is clipped like any coast (docs/meshgen.md).
+struct IslandRefinement {
+  double diameter_fraction = 0.25;
+  double growth = 0.2;
+};
+/// The allowed [size.islands] diameter_fraction (docs/meshgen.md: why at most this).
+inline constexpr double kMinIslandFraction = 0.02, kMaxIslandFraction = 0.35;
+
+/// A landfast-ice polygon (Sect. 5: "a landfast ice edge can be used" instead of the
+/// coastline): subtracted from the water; its sides in the water become a coast of their own.
+struct Landfast {
+  std::vector<LonLatDeg> ring;  ///< closed ring, closing vertex not repeated
+  int group = 0;                ///< group of its sides (docs/meshgen.md "Labels")
+  std::string name;             ///< "[[domain.landfast]] k" (and its file), for messages
+};
+
 /// Group numbers of boundary sides (docs/meshgen.md "Labels").
 inline constexpr int kBoxSouth = 1, kBoxEast = 2, kBoxNorth = 3, kBoxWest = 4;
 /// GSHHG shorelines: group = kShorelineGroupBase + GSHHS polygon id.
 inline constexpr int kShorelineGroupBase = 100;
+/// GSHHG domains: landfast polygon k gets group kGshhgLandfastGroupBase + k by default (5-99).
+inline constexpr int kGshhgLandfastGroupBase = 5;
 
 struct MeshSpec {
   std::string source;  ///< file name for messages
@@ -46,8 +74,10 @@ struct MeshSpec {
   // gshhg domain
   double lon_min_deg = 0.0, lon_max_deg = 0.0, lat_min_deg = 0.0, lat_max_deg = 0.0;
   char resolution = 'l';  ///< c, l, i, h, f
-  double min_island_area_km2 = 0.0;
   std::string gshhg_dir = "/usr/share/gmt-gshhg";
+  // both kinds
+  double min_island_area_km2 = 1.0;  ///< smaller islands are left out; the others kept as coast
+  std::vector<Landfast> landfast;
 
   ProjectionKind projection = ProjectionKind::laea;
   bool has_centre = false;
@@ -55,6 +85,8 @@ struct MeshSpec {
 
   double spacing_m = 10e3;  ///< far-field spacing between neighbouring element centres
   std::vector<Refinement> refine;
+  CoastRefinement coast_refine;
+  IslandRefinement islands;
 
   double perturbation = 0.2;  ///< random generator displacement / local spacing, [0, 0.35]
   std::uint64_t seed = 1;
