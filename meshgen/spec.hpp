@@ -48,7 +48,7 @@ struct IslandRefinement {
   double growth = 0.2;
 };
 /// The allowed [size.islands] diameter_fraction (docs/meshgen.md: why at most this).
-inline constexpr double kMinIslandFraction = 0.02, kMaxIslandFraction = 0.35;
+inline constexpr double kMinIslandFraction = 0.02, kMaxIslandFraction = 0.3;
 
 /// A landfast-ice polygon (Sect. 5: "a landfast ice edge can be used" instead of the
 /// coastline): subtracted from the water; its sides in the water become a coast of their own.

@@ -111,3 +111,97 @@ RC_GTEST_PROP(MeshgenProperties, RandomDomainsGiveValidTilings, ()) {
 
 }  // namespace
 }  // namespace qusi::meshgen
+
+namespace qusi::meshgen {
+namespace {
+
+// Islands smaller than an element (diameter 0.15 to 0.8 of the far-field spacing, so that
+// without the island term a cell could hold the whole ring) are kept as coast: never covered by
+// ice, whatever the seed, perturbation (up to the largest allowed, 0.35), diameter fraction (up
+// to the largest allowed) and growth.
+RC_GTEST_PROP(MeshgenProperties, SmallIslandsAreKeptAsCoast, ()) {
+  const double lon0 = *rc::gen::inRange(-179, 179);
+  const double lat0 = *rc::gen::inRange(-75, 75);
+  const double coslat = std::cos(geom::deg_to_rad(lat0));
+  const double radius_deg = 0.15;                 // the outer square's half side (~17 km)
+  const double spacing_km = 111.0 * radius_deg / 3.0;  // ~5.5 km: about 40 cells
+  const double diameter_km = spacing_km * (0.15 + 0.05 * *rc::gen::inRange(0, 14));
+  const int corners = *rc::gen::inRange(3, 7);
+  const double turn = 0.1 * *rc::gen::inRange(0, 62);
+  // Island centre anywhere in the inner half of the square, at least half a spacing from its
+  // sides plus the island radius.
+  const double ox = 0.01 * *rc::gen::inRange(-50, 51) * radius_deg;
+  const double oy = 0.01 * *rc::gen::inRange(-50, 51) * radius_deg;
+  const int seed = *rc::gen::inRange(0, 1000000);
+  const double perturbation = *rc::gen::inRange(0, 8) / 20.0;  // 0 to 0.35 exactly
+  const double fraction = std::min(kMaxIslandFraction, *rc::gen::inRange(3, 7) / 20.0);
+  const double growth = 0.1 * *rc::gen::inRange(3, 6);
+  // Fewer smoothing passes leave less regular cells (and keep the 200 cases near 3 s).
+  const int smoothing = *rc::gen::element(10, 20, 40);
+  std::ostringstream spec;
+  spec.precision(17);
+  const auto lon = [&](double dx_deg) {
+    double l = lon0 + dx_deg / coslat;
+    return l > 180.0 ? l - 360.0 : l;
+  };
+  const double r = radius_deg;
+  spec << "format = \"qusi-mesh-spec\"\nversion = 1\n[domain]\nkind = \"polygon\"\n"
+       << "min_island_area_km2 = 0.0\nouter_lonlat_deg = [[" << lon(-r) << ", " << lat0 - r
+       << "], [" << lon(r) << ", " << lat0 - r << "], [" << lon(r) << ", " << lat0 + r << "], ["
+       << lon(-r) << ", " << lat0 + r << "], [" << lon(-r) << ", " << lat0 - r << "]]\n"
+       << "islands_lonlat_deg = [[";
+  const double rad_deg = 0.5 * diameter_km / 111.0;
+  for (int k = 0; k <= corners; ++k) {
+    const double a = turn + 2.0 * geom::kPi * (k % corners) / corners;
+    spec << (k ? ", " : "") << "[" << lon(ox + rad_deg * std::cos(a)) << ", "
+         << lat0 + oy + rad_deg * std::sin(a) << "]";
+  }
+  spec << "]]\n[size]\nspacing_km = " << spacing_km << "\n[size.islands]\ndiameter_fraction = "
+       << fraction << "\ngrowth = " << growth << "\n[elements]\nseed = " << seed
+       << "\nperturbation = " << perturbation << "\nsmoothing_iterations = " << smoothing << "\n";
+  const MeshResult m = generate_mesh(parse_mesh_spec(spec.str(), "island.toml"));
+  RC_ASSERT(m.islands.kept == 1);
+  RC_ASSERT(m.islands.lost == 0);
+  RC_ASSERT(m.tess.dropped_rings == 0);
+  // The island is a hole of the region the elements fill, and no element covers its centre.
+  const PlanarRing& island = m.planar.region.rings.back();
+  RC_ASSERT(shoelace(island.p) < 0.0);
+  Vec2 c = Vec2::Zero();
+  for (const Vec2& p : island.p) c += p / static_cast<double>(island.p.size());
+  for (std::size_t e = 0; e < m.file.records.size(); ++e) {
+    PlanarRing poly;
+    poly.p = element_polygon(m, e);
+    if (m.file.records[e].kind == model::ElementKind::ice) RC_ASSERT(!ring_contains(poly, c));
+  }
+  // The elements (ice, and pieces the clean-up made coast) tile the region with the hole:
+  // 1e-9 as above, the tiling is exact up to summation rounding.
+  double tiled = 0.0, region = 0.0;
+  for (std::size_t e = 0; e < m.planar.ice.size(); ++e) tiled += shoelace(element_polygon(m, e));
+  for (const auto& ring : m.planar.region.rings) region += shoelace(ring.p);
+  RC_ASSERT(std::abs(tiled / region - 1.0) < 1e-9);
+  // Nothing overlaps near the island (within its diameter plus two spacings), where the coast
+  // elements around it converge; 1e-9 of the smaller area as above.
+  const double reach = 1e3 * (diameter_km + 2.0 * spacing_km);
+  std::vector<std::vector<Vec2>> near;
+  for (std::size_t e = 0; e < m.file.records.size(); ++e) {
+    std::vector<Vec2> p = element_polygon(m, e);
+    if ((p[0] - c).norm() < reach) near.push_back(std::move(p));
+  }
+  geom::Intersection x;
+  for (std::size_t a = 0; a < near.size(); ++a) {
+    for (std::size_t b = a + 1; b < near.size(); ++b) {
+      if (geom::separated(near[a], near[b])) continue;
+      geom::intersect_convex(near[a], near[b], x);
+      RC_ASSERT(x.area_m2 <= 1e-9 * std::min(shoelace(near[a]), shoelace(near[b])));
+    }
+  }
+  // Coast elements around it (groups 5 and up: after the outer square's four sides).
+  int around = 0;
+  for (const auto& rec : m.file.records) {
+    around += rec.kind == model::ElementKind::coast && rec.group >= 5;
+  }
+  RC_ASSERT(around >= 3);
+}
+
+}  // namespace
+}  // namespace qusi::meshgen

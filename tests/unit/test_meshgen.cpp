@@ -7,6 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 
@@ -21,7 +24,10 @@
 #include "meshgen/mesh.hpp"
 #include "meshgen/projection.hpp"
 #include "meshgen/quality.hpp"
+#include "meshgen/segment_tree.hpp"
+#include "meshgen/size_function.hpp"
 #include "meshgen/spec.hpp"
+#include "tests/support/cli.hpp"
 
 namespace qusi::meshgen {
 namespace {
@@ -441,6 +447,454 @@ TEST(Meshgen, BadSpecKeysAreRefused) {
   expect_error(text, {"perturbation", "0.35"});
   expect_error("format = \"qusi-mesh-spec\"\nversion = 1\n[size]\nspacing_km = 5.0\n",
                {"bad.toml", "domain", "missing"});
+}
+
+// ---- the size function's graded segments (meshgen/segment_tree.hpp) ----
+
+/// SplitMix64: a portable stream for the test's own random input.
+struct TestRng {
+  std::uint64_t s;
+  double uniform() {
+    std::uint64_t x = (s += 0x9e3779b97f4a7c15ULL);
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return static_cast<double>((x ^ (x >> 31)) >> 11) * (1.0 / 9007199254740992.0);
+  }
+};
+
+double brute_distance(const Vec2& x, const Vec2& a, const Vec2& b) {
+  const Vec2 d = b - a;
+  const double l2 = d.squaredNorm();
+  const double t = l2 > 0.0 ? std::clamp((x - a).dot(d) / l2, 0.0, 1.0) : 0.0;
+  return (a + t * d - x).norm();
+}
+
+TEST(Meshgen, SegmentTreeSearchesGiveTheBruteForceAnswersExactly) {
+  // A random-walk "coast" of 3000 segments (with repeated and zero-length ones), each with its
+  // own spacing and growth, and queries near and far from it: the pruned searches must return
+  // exactly (==) what a loop over every segment returns, since h must not depend on the tree.
+  TestRng rng{42};
+  std::vector<GradedSegment> seg;
+  Vec2 p(0.0, 0.0);
+  for (int k = 0; k < 3000; ++k) {
+    const double a = 2.0 * geom::kPi * rng.uniform();
+    const Vec2 q = k % 500 == 7 ? p : p + 800.0 * rng.uniform() * Vec2(std::cos(a), std::sin(a));
+    seg.push_back({p, q, 500.0 + 3000.0 * rng.uniform(), 0.05 + 0.5 * rng.uniform()});
+    if (k % 700 == 3) seg.push_back(seg.back());  // a duplicate: ties in nearest()
+    p = q;
+  }
+  const SegmentTree tree(seg);
+  ASSERT_EQ(tree.size(), seg.size());
+  Vec2 lo = seg[0].a, hi = seg[0].a;
+  for (const auto& s : seg) lo = lo.cwiseMin(s.a), hi = hi.cwiseMax(s.a);
+  for (int k = 0; k < 4000; ++k) {
+    const Vec2 x(lo.x() - 20e3 + (hi.x() - lo.x() + 40e3) * rng.uniform(),
+                 lo.y() - 20e3 + (hi.y() - lo.y() + 40e3) * rng.uniform());
+    const double cap = k % 2 ? 8000.0 : 1e300;
+    double best = cap;
+    int nearest = -1;
+    double nd = 1e300;
+    for (std::size_t i = 0; i < seg.size(); ++i) {
+      const double d = brute_distance(x, seg[i].a, seg[i].b);
+      best = std::min(best, seg[i].spacing_m + seg[i].growth * d);
+      if (d < nd) nd = d, nearest = static_cast<int>(i);
+    }
+    ASSERT_EQ(tree.min_graded(x, cap), best) << k;
+    ASSERT_EQ(tree.nearest(x), nearest) << k;
+  }
+  EXPECT_EQ(SegmentTree().min_graded(Vec2(1.0, 2.0), 7.0), 7.0);
+  EXPECT_EQ(SegmentTree().nearest(Vec2(1.0, 2.0)), -1);
+}
+
+TEST(Meshgen, GradedSegmentsGiveTheSpacingAtTheCoastGrowingWithDistance) {
+  // A straight coast along y = 0 from x = -50 km to 50 km in 100 segments, s = 1 km, g = 0.1,
+  // far field 6 km: h(x, y) = min(6 km, 1 km + 0.1 |y|) above its middle, 1 km on it.
+  std::vector<GradedSegment> seg;
+  for (int k = 0; k < 100; ++k) {
+    seg.push_back({Vec2(-50e3 + 1e3 * k, 0.0), Vec2(-50e3 + 1e3 * (k + 1), 0.0), 1e3, 0.1});
+  }
+  const SizeFunction h(6e3, {}, seg);
+  EXPECT_EQ(h.min_spacing(), 1e3);
+  EXPECT_EQ(h.max_spacing(), 6e3);
+  EXPECT_EQ(h.lipschitz(), 0.1);
+  // 1e-9 m: one distance and one multiply-add, evaluated in double precision.
+  for (double y : {0.0, 1e3, -7e3, 30e3, 49e3, 51e3, 200e3}) {
+    EXPECT_NEAR(h(Vec2(3.3e3, y)), std::min(6e3, 1e3 + 0.1 * std::abs(y)), 1e-9) << y;
+  }
+  // Beyond the coast's end the distance is to its end point.
+  EXPECT_NEAR(h(Vec2(60e3, 0.0)), 2e3, 1e-9);
+  // Lipschitz with the growth: |h(x) - h(y)| <= g |x - y| on random pairs (relative 1e-12 for
+  // the rounding of the two evaluations).
+  TestRng rng{7};
+  for (int k = 0; k < 2000; ++k) {
+    const Vec2 a(-80e3 + 160e3 * rng.uniform(), -80e3 + 160e3 * rng.uniform());
+    const Vec2 b = a + Vec2(-5e3 + 10e3 * rng.uniform(), -5e3 + 10e3 * rng.uniform());
+    EXPECT_LE(std::abs(h(a) - h(b)), 0.1 * (a - b).norm() * (1.0 + 1e-12) + 1e-9);
+  }
+}
+
+// ---- islands ----
+
+/// A square domain 2 x 1 deg at 70 N (76 x 111 km), 8 km spacing, with one small triangular
+/// island: 0.04 deg of longitude (1.48 km) by 0.02 deg of latitude (2.2 km), 1.6 km2, diameter
+/// 2.3 km, far smaller than a cell.
+std::string small_island(const std::string& extra) {
+  return std::string(R"(format = "qusi-mesh-spec"
+version = 1
+[domain]
+kind = "polygon"
+outer_lonlat_deg = [[-170.0, 70.0], [-168.0, 70.0], [-168.0, 71.0], [-170.0, 71.0], [-170.0, 70.0]]
+islands_lonlat_deg = [[[-169.02, 70.5], [-168.98, 70.5], [-169.0, 70.52], [-169.02, 70.5]]]
+)") + extra + R"(
+[size]
+spacing_km = 8.0
+)";
+}
+
+/// Area on the sphere of the island triangle (Van Oosterom and Strackee's spherical excess).
+double island_area_m2() {
+  const auto u = [](double lon, double lat) {
+    return geom::unit_from_lonlat({geom::deg_to_rad(lon), geom::deg_to_rad(lat)});
+  };
+  const geom::Vec3 a = u(-169.02, 70.5), b = u(-168.98, 70.5), c = u(-169.0, 70.52);
+  const double e = 2.0 * std::atan2(std::abs(a.dot(b.cross(c))), 1.0 + a.dot(b) + b.dot(c) + c.dot(a));
+  return e * geom::kEarthRadius_m * geom::kEarthRadius_m;
+}
+
+TEST(Meshgen, AnIslandSmallerThanACellIsKeptAsCoast) {
+  const MeshResult m = make(small_island(""));
+  EXPECT_EQ(m.islands.kept, 1);
+  EXPECT_EQ(m.islands.dropped, 0);
+  EXPECT_EQ(m.islands.lost, 0);
+  EXPECT_EQ(m.tess.dropped_rings, 0);
+  // The island term: a quarter of the island's diameter (2.34 km) on its sides; 1 %: the
+  // diameter is measured on the projected, densified ring.
+  EXPECT_NEAR(m.islands.smallest_spacing_m / (0.25 * 2.34e3), 1.0, 0.01);
+  // The island is a hole: the region is the square minus the island. 1e-3: the plane areas
+  // are LAEA (equal-area) images of great-circle polygons drawn as chords of 4 km or less.
+  ASSERT_EQ(m.planar.region.rings.size(), 2u);
+  EXPECT_NEAR(-shoelace(m.planar.region.rings[1].p) / island_area_m2(), 1.0, 1e-3);
+  // No ice element covers any point of the island, and coast elements (the island's three
+  // sides are groups 5-7) surround it.
+  const PlanarRing& island = m.planar.region.rings[1];
+  Vec2 c = Vec2::Zero();
+  for (const Vec2& p : island.p) c += p / static_cast<double>(island.p.size());
+  int ice_over = 0, coast_around = 0;
+  std::map<int, int> by_group;
+  for (std::size_t e = 0; e < m.file.records.size(); ++e) {
+    PlanarRing poly;
+    poly.p = element_polygon(m, e);
+    const auto& r = m.file.records[e];
+    if (r.kind == model::ElementKind::ice) {
+      ice_over += ring_contains(poly, c);
+      for (const Vec2& p : island.p) ice_over += ring_contains(poly, p + 1e-3 * (c - p));
+    } else if (r.group >= 5) {
+      ++coast_around;
+      ++by_group[r.group];
+    }
+  }
+  EXPECT_EQ(ice_over, 0);
+  EXPECT_GE(coast_around, 6);
+  EXPECT_EQ(by_group.size(), 3u);  // every side of the island has a wall
+  const QualityReport q = assess(m, geom::kEarthRadius_m);
+  EXPECT_EQ(q.overlaps, 0);
+  EXPECT_LT(q.coverage_error, 1e-9);  // as in the first test
+  // Other seeds and the largest perturbation: still kept.
+  for (int seed : {2, 3, 4}) {
+    const MeshResult o = make(small_island("") + "[elements]\nperturbation = 0.35\nseed = " +
+                              std::to_string(seed) + "\n");
+    EXPECT_EQ(o.islands.kept, 1) << seed;
+    EXPECT_EQ(o.islands.lost, 0) << seed;
+  }
+}
+
+TEST(Meshgen, IslandsBelowTheThresholdAreLeftOutAndReported) {
+  const MeshResult m = make(small_island("min_island_area_km2 = 2.0"));
+  EXPECT_EQ(m.islands.kept, 0);
+  EXPECT_EQ(m.islands.dropped, 1);
+  // 1e-3 as above (plane area of the projected ring against the spherical triangle).
+  EXPECT_NEAR(m.islands.dropped_area_m2 / island_area_m2(), 1.0, 1e-3);
+  ASSERT_EQ(m.planar.region.rings.size(), 1u);  // ice covers where the island was
+  const std::string json = report_json(m, assess(m, geom::kEarthRadius_m), "island.toml");
+  EXPECT_NE(json.find("\"dropped_below_threshold\": 1"), std::string::npos) << json;
+  // The default threshold (1 km2) keeps it.
+  EXPECT_EQ(make(small_island("")).islands.kept, 1);
+  expect_error(small_island("min_island_area_km2 = -1.0"), {"bad.toml", "min_island_area_km2"});
+  expect_error(small_island("") + "[size.islands]\ndiameter_fraction = 0.5\n",
+               {"bad.toml", "[size.islands]", "diameter_fraction", "0.3]"});
+}
+
+TEST(Meshgen, GshhgIslandsAroundTheDiomedesAreKeptWithCoastElements) {
+  // The Bering Strait at 12 km: Big and Little Diomede (about 29 and 7 km2) and Fairway Rock
+  // are smaller than a cell; every island in the box at least 1 km2 large is kept, with coast
+  // elements of its GSHHS group around it.
+  const MeshResult m = make(R"(format = "qusi-mesh-spec"
+version = 1
+[domain]
+kind = "gshhg"
+lon_min_deg = -170.5
+lon_max_deg = -167.5
+lat_min_deg = 65.3
+lat_max_deg = 66.5
+resolution = "i"
+[size]
+spacing_km = 12.0
+[boundary]
+open = ["south", "east", "north", "west"]
+)",
+                            "diomede.toml");
+  EXPECT_GE(m.islands.kept, 2);
+  EXPECT_EQ(m.islands.lost, 0);
+  EXPECT_EQ(m.tess.dropped_rings, 0);
+  std::map<int, int> coast;
+  for (const auto& r : m.file.records) coast[r.group] += r.kind == model::ElementKind::coast;
+  for (const PlanarRing& r : m.input_region.rings) {
+    if (shoelace(r.p) >= 0.0) continue;
+    EXPECT_GE(coast[r.group[0]], 3) << "island group " << r.group[0];
+    EXPECT_GE(-shoelace(r.p), 1e6);  // smaller ones were left out
+  }
+  const QualityReport q = assess(m, geom::kEarthRadius_m);
+  EXPECT_EQ(q.overlaps, 0);
+  EXPECT_LT(q.coverage_error, 1e-9);
+}
+
+// ---- refinement along the coast ----
+
+TEST(Meshgen, CoastRefinementMakesFineElementsAtWallsNotAtOpenSides) {
+  // A 2 x 0.5 deg box at 70 N (76 x 56 km), 6 km far away, [size.coast] 1.5 km growing by 0.2,
+  // the south side open water: the elements along the walled north side are about hexagons of
+  // 1.5-2 km, those along the middle of the open south side (38 km from the walls at its ends
+  // and 56 km from the north side) keep the far-field spacing.
+  const std::string spec = R"(format = "qusi-mesh-spec"
+version = 1
+[domain]
+kind = "polygon"
+outer_lonlat_deg = [[-170.0, 70.0], [-168.0, 70.0], [-168.0, 70.5], [-170.0, 70.5], [-170.0, 70.0]]
+[size]
+spacing_km = 6.0
+[size.coast]
+spacing_km = 1.5
+growth = 0.2
+[boundary]
+open = [1]
+)";
+  const MeshResult m = make(spec);
+  std::string without = spec;
+  without.erase(without.find("[size.coast]"), without.find("[boundary]") - without.find("[size.coast]"));
+  const MeshResult plain = make(without);
+  EXPECT_GT(m.coast_refinement_sides, 0);
+  EXPECT_EQ(plain.coast_refinement_sides, 0);
+  EXPECT_GT(m.planar.ice.size(), 2 * plain.planar.ice.size());
+  // Ice elements with a vertex on the north side (lat 70.5) and on the south side's middle
+  // third, by their areas' medians.
+  const auto median_area = [&](const MeshResult& r, bool north) {
+    std::vector<double> a;
+    for (std::size_t e = 0; e < r.planar.ice.size(); ++e) {
+      const auto& v = r.file.records[e].vertices;
+      bool on = false;
+      for (const auto& p : v) {
+        on |= north ? std::abs(p.lat_deg - 70.5) < 1e-6
+                    : std::abs(p.lat_deg - 70.0) < 0.01 && p.lon_deg > -169.33 && p.lon_deg < -168.67;
+      }
+      if (on) a.push_back(shoelace(element_polygon(r, e)));
+    }
+    std::sort(a.begin(), a.end());
+    return a.empty() ? 0.0 : a[a.size() / 2];
+  };
+  // Elements on a side are clipped cells with the slivers merged into them: measured at 2 to 3
+  // hexagons of the spacing at the side, with or without the term (2.7 x hexagon_area(1.5 km)
+  // on the north side, 2.1 x hexagon_area(6 km) on the south side, 2.2 x hexagon_area(6 km) on
+  // the north side without the term). So: below 4 hexagons of 1.5 km in the north, above one
+  // of 6 km in the south, and the term shrinks the northern ones by more than half the
+  // (6 / 1.5)^2 = 16 it aims at.
+  const double north = median_area(m, true), south = median_area(m, false);
+  EXPECT_LT(north, 4.0 * hexagon_area(1.5e3)) << north;
+  EXPECT_GT(south, hexagon_area(6e3)) << south;
+  EXPECT_GT(median_area(plain, true), 8.0 * north);
+  std::string bad = spec;
+  bad.erase(bad.find("spacing_km = 1.5"), 17);
+  expect_error(bad, {"bad.toml", "[size.coast]", "spacing_km", "missing"});
+  bad = spec;
+  bad.replace(bad.find("growth = 0.2"), 12, "grwoth = 0.2");
+  expect_error(bad, {"bad.toml", "[size.coast]", "grwoth", "growth"});
+}
+
+// ---- landfast ice ----
+
+/// The 2 x 1 deg square at 70 N with a landfast polygon over its western quarter: its edge runs
+/// from (-169.5, 69.8) to (-169.6, 71.2), across the south and north sides.
+std::string landfast(const std::string& where, const std::string& extra = "") {
+  return std::string(R"(format = "qusi-mesh-spec"
+version = 1
+[domain]
+kind = "polygon"
+outer_lonlat_deg = [[-170.0, 70.0], [-168.0, 70.0], [-168.0, 71.0], [-170.0, 71.0], [-170.0, 70.0]]
+[[domain.landfast]]
+)") + where + "\n" + extra + R"(
+[size]
+spacing_km = 6.0
+)";
+}
+
+constexpr const char* kFastRing =
+    "lonlat_deg = [[-170.5, 69.8], [-169.5, 69.8], [-169.6, 71.2], [-170.5, 71.2], [-170.5, 69.8]]";
+
+TEST(Meshgen, LandfastIceIsSubtractedFromTheWaterAndWalledWithItsOwnGroup) {
+  const MeshResult m = make(landfast(kFastRing));
+  std::string square = landfast(kFastRing);
+  square = square.substr(0, square.find("[[domain.landfast]]")) +
+           square.substr(square.find("[size]"));
+  const MeshResult w = make(square);
+  EXPECT_EQ(m.landfast.polygons, 1);
+  // Removed + left = the square's water (1e-6: Boost.Geometry's rescaled overlay moves the
+  // new crossings by ~1e-7 of the extent); the edge takes about a quarter of the square
+  // (lon -170 to about -169.55 of 2 deg).
+  const double all = region_area(w.input_region), left = region_area(m.input_region);
+  EXPECT_NEAR((left + m.landfast.removed_area_m2) / all, 1.0, 1e-6);
+  EXPECT_GT(m.landfast.removed_area_m2 / all, 0.2);
+  EXPECT_LT(m.landfast.removed_area_m2 / all, 0.25);
+  // The landfast edge is group 5 (after the square's four sides); its coast elements lie on
+  // the edge: their ice-side vertices 0 and 1 are on the great circle of the edge, to the
+  // outline's simplification (5 % of the 6 km spacing, 300 m) plus 20 m for the plane chords of
+  // the densified arcs. The west side (group 4) is under the landfast ice: no coast there.
+  const auto unit = [](double lon, double lat) {
+    return geom::unit_from_lonlat({geom::deg_to_rad(lon), geom::deg_to_rad(lat)});
+  };
+  const geom::Vec3 pole = unit(-169.5, 69.8).cross(unit(-169.6, 71.2)).normalized();
+  std::map<int, int> count;
+  double off_m = 0.0;
+  for (const auto& r : m.file.records) {
+    if (r.kind != model::ElementKind::coast) continue;
+    ++count[r.group];
+    if (r.group != 5) continue;
+    EXPECT_TRUE(r.bond);
+    for (int k = 0; k < 2; ++k) {
+      const auto& p = r.vertices[k];
+      off_m = std::max(off_m, geom::kEarthRadius_m *
+                                  std::abs(std::asin(unit(p.lon_deg, p.lat_deg).dot(pole))));
+    }
+  }
+  EXPECT_LT(off_m, 320.0);  // measured: 0.6 m
+  EXPECT_GE(count[5], 15);
+  EXPECT_EQ(count.count(4), 0u);
+  for (int g : {1, 2, 3}) EXPECT_GT(count[g], 0) << g;
+  EXPECT_GT(m.landfast.sides, 0);
+  const QualityReport q = assess(m, geom::kEarthRadius_m);
+  EXPECT_EQ(q.overlaps, 0);
+  EXPECT_LT(q.coverage_error, 1e-9);
+  EXPECT_EQ(q.bonds, q.shared_sides);
+  // Free slip by name or number; another group number.
+  for (const char* b : {"free_slip = [\"landfast\"]", "free_slip = [5]"}) {
+    const MeshResult f = make(landfast(kFastRing) + "[boundary]\n" + std::string(b) + "\n");
+    for (const auto& r : f.file.records) {
+      if (r.kind == model::ElementKind::coast) {
+        EXPECT_EQ(r.bond, r.group != 5) << b;
+      }
+    }
+  }
+  const MeshResult g = make(landfast(kFastRing, "group = 40"));
+  int forty = 0;
+  for (const auto& r : g.file.records) forty += r.group == 40;
+  EXPECT_EQ(forty, count[5]);
+}
+
+TEST(Meshgen, LandfastPolygonFromAFileGivesTheSameMesh) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("qusi_landfast_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path file = dir / "fast.txt";
+  {
+    std::ofstream f(file);
+    f << "# landfast edge, lon lat\n-170.5 69.8\n-169.5,69.8\n\n-169.6\t71.2  # north\n"
+         "-170.5 71.2\n-170.5 69.8\n";
+  }
+  const std::string inline_file =
+      model::format_element_file(make(landfast(kFastRing)).file);
+  const std::string from_file =
+      model::format_element_file(make(landfast("file = \"" + file.string() + "\"")).file);
+  // The source line differs only in the name of the spec: compare the elements.
+  ASSERT_NE(inline_file.find("[[element]]"), std::string::npos);
+  EXPECT_EQ(inline_file.substr(inline_file.find("[[element]]")),
+            from_file.substr(from_file.find("[[element]]")));
+  // A relative name is taken from the spec's folder.
+  {
+    std::ofstream s(dir / "spec.toml");
+    s << landfast("file = \"fast.txt\"");
+  }
+  EXPECT_EQ(generate_mesh(read_mesh_spec(dir / "spec.toml")).landfast.polygons, 1);
+  // Bad files name the spec, the key, the file and its line.
+  {
+    std::ofstream f(dir / "bad.txt");
+    f << "-170.5 69.8\n-169.5 69.8 3.0\n";
+  }
+  expect_error(landfast("file = \"" + (dir / "bad.txt").string() + "\""),
+               {"bad.toml", "[[domain.landfast]] 0", "file", "bad.txt line 2", "3 numbers"});
+  {
+    std::ofstream f(dir / "open.txt");
+    f << "-170.5 69.8\n-169.5 69.8\n-169.6 71.2\n-170.5 71.2\n";
+  }
+  expect_error(landfast("file = \"" + (dir / "open.txt").string() + "\""),
+               {"bad.toml", "open"});
+  expect_error(landfast("file = \"" + (dir / "none.txt").string() + "\""),
+               {"bad.toml", "cannot open", "none.txt"});
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Meshgen, BadLandfastPolygonsAreRefused) {
+  // Self-crossing (a bow tie).
+  expect_error(landfast("lonlat_deg = [[-170.5, 69.8], [-169.5, 71.2], [-169.6, 69.8], "
+                        "[-170.5, 71.2], [-170.5, 69.8]]"),
+               {"bad.toml", "[domain]", "[[domain.landfast]] 0", "self-intersecting"});
+  // Outside the domain.
+  expect_error(landfast("lonlat_deg = [[-160.0, 69.8], [-159.0, 69.8], [-159.0, 70.2], "
+                        "[-160.0, 70.2], [-160.0, 69.8]]"),
+               {"bad.toml", "[[domain.landfast]] 0", "does not overlap the water"});
+  // All the water.
+  expect_error(landfast("lonlat_deg = [[-171.0, 69.5], [-167.0, 69.5], [-167.0, 71.5], "
+                        "[-171.0, 71.5], [-171.0, 69.5]]"),
+               {"bad.toml", "remove all the water"});
+  // Both or neither of lonlat_deg and file; a group of a domain side; a repeated group.
+  expect_error(landfast(std::string(kFastRing) + "\nfile = \"x.txt\""),
+               {"bad.toml", "[[domain.landfast]] 0", "not both"});
+  expect_error(landfast("group = 7"), {"bad.toml", "lonlat_deg", "missing"});
+  expect_error(landfast(kFastRing, "group = 3"),
+               {"bad.toml", "[[domain.landfast]] 0", "group", "sides are 1-4"});
+  expect_error(landfast(kFastRing, std::string("group = 9\n[[domain.landfast]]\n") + kFastRing +
+                                       "\ngroup = 9"),
+               {"bad.toml", "[[domain.landfast]] 1", "group 9"});
+  expect_error(landfast(kFastRing, "colour = 1"), {"bad.toml", "colour"});
+}
+
+TEST(Meshgen, QusiMeshReportsIslandsAndLandfastAndRefusesBadLandfast) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("qusi_mesh_cli_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream s(dir / "good.toml");
+    s << landfast(kFastRing) << "[quality]\nmin_dt_ratio = 0.0\n";
+  }
+  {
+    std::ofstream s(dir / "bad.toml");
+    s << landfast("lonlat_deg = [[-160.0, 69.8], [-159.0, 69.8], [-159.0, 70.2], [-160.0, "
+                  "70.2], [-160.0, 69.8]]");
+  }
+  const auto good = qusi::testing::run_qusi("mesh '" + (dir / "good.toml").string() + "' --out '" +
+                                            (dir / "el.toml").string() + "' --report '" +
+                                            (dir / "rep").string() + "'");
+  EXPECT_EQ(good.code, 0) << good.out << good.err;
+  EXPECT_NE(good.out.find("landfast ice        1 polygon(s)"), std::string::npos) << good.out;
+  EXPECT_NE(good.out.find("islands             0 kept as coast"), std::string::npos) << good.out;
+  const std::string json = qusi::testing::slurp(dir / "rep" / "mesh-report.json");
+  EXPECT_NE(json.find("\"landfast_ice\""), std::string::npos);
+  EXPECT_NE(json.find("\"islands\""), std::string::npos);
+  const auto bad = qusi::testing::run_qusi("mesh '" + (dir / "bad.toml").string() + "' --out '" +
+                                           (dir / "el2.toml").string() + "'");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("bad.toml: [domain]: [[domain.landfast]] 0 does not overlap the water"),
+            std::string::npos)
+      << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "el2.toml"));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
