@@ -878,9 +878,11 @@ TEST(Meshgen, QusiMeshReportsIslandsAndLandfastAndRefusesBadLandfast) {
     s << landfast("lonlat_deg = [[-160.0, 69.8], [-159.0, 69.8], [-159.0, 70.2], [-160.0, "
                   "70.2], [-160.0, 69.8]]");
   }
-  const auto good = qusi::testing::run_qusi("mesh '" + (dir / "good.toml").string() + "' --out '" +
-                                            (dir / "el.toml").string() + "' --report '" +
-                                            (dir / "rep").string() + "'");
+  { std::ofstream noop(dir / "noop.py"); }  // no picture: the report's JSON is what is tested
+  const auto good = qusi::testing::run_qusi(
+      "mesh '" + (dir / "good.toml").string() + "' --out '" + (dir / "el.toml").string() +
+      "' --report '" + (dir / "rep").string() + "' --plot-script '" +
+      (dir / "noop.py").string() + "'");
   EXPECT_EQ(good.code, 0) << good.out << good.err;
   EXPECT_NE(good.out.find("landfast ice        1 polygon(s)"), std::string::npos) << good.out;
   EXPECT_NE(good.out.find("islands             0 kept as coast"), std::string::npos) << good.out;
