@@ -91,8 +91,8 @@ int run_mesh(const MeshOptions& opt) {
     }
     std::cout << ")";
   }
-  std::cout << ", " << m.islands.dropped << " below min_island_area_km2 = "
-            << num(spec.min_island_area_km2) << " left out ("
+  std::cout << ", " << m.islands.dropped
+            << " below min_island_area_km2 = " << num(spec.min_island_area_km2) << " left out ("
             << num(m.islands.dropped_area_m2 * 1e-6) << " km2)";
   if (m.islands.lost > 0) std::cout << ", " << m.islands.lost << " LOST under ice (a bug)";
   std::cout << "\n";
@@ -144,8 +144,7 @@ int run_mesh(const MeshOptions& opt) {
                      "domain has no features narrower than the spacing there (finer spacing "
                      "or simplify_fraction)");
   }
-  return (q.overlaps == 0 && q.coverage_error < 1e-9 && m.islands.lost == 0) ? kOk
-                                                                              : kChecksFailed;
+  return (q.overlaps == 0 && q.coverage_error < 1e-9 && m.islands.lost == 0) ? kOk : kChecksFailed;
 }
 
 }  // namespace

@@ -149,7 +149,9 @@ LandfastResult subtract_landfast(const PlanarRegion& water,
     res.fault = "the landfast polygons remove all the water";
     return res;
   }
-  const auto name = [](int r) { return "ring " + std::to_string(r) + " of the water minus the landfast ice"; };
+  const auto name = [](int r) {
+    return "ring " + std::to_string(r) + " of the water minus the landfast ice";
+  };
   if (const std::string f = region_fault(res.region, name); !f.empty()) res.fault = f;
   return res;
 }

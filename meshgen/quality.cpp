@@ -254,8 +254,8 @@ std::string report_json(const MeshResult& m, const QualityReport& q, const std::
                   {"dropped_area_km2", m.islands.dropped_area_m2 * 1e-6},
                   {"lost", m.islands.lost}};
   j["landfast_ice"] = {{"polygons", m.landfast.polygons},
-                   {"removed_water_km2", m.landfast.removed_area_m2 * 1e-6},
-                   {"outline_sides", m.landfast.sides}};
+                       {"removed_water_km2", m.landfast.removed_area_m2 * 1e-6},
+                       {"outline_sides", m.landfast.sides}};
   j["coast_refinement_sides"] = m.coast_refinement_sides;
   const TessellationStats& t = m.tess;
   j["stages"] = {{"generators", t.generators},

@@ -168,8 +168,9 @@ std::vector<LonLatDeg> ring_file(const std::filesystem::path& path, const tu::Si
       tu::fail(s, where + ": " + std::to_string(count) + " numbers instead of 2", allowed);
     }
     if (v[0] < -180.0 || v[0] > 360.0 || v[1] < -90.0 || v[1] > 90.0) {
-      tu::fail(s, where + ": [" + tu::format_number(v[0]) + ", " + tu::format_number(v[1]) +
-                      "] is out of range",
+      tu::fail(s,
+               where + ": [" + tu::format_number(v[0]) + ", " + tu::format_number(v[1]) +
+                   "] is out of range",
                allowed);
     }
     out.push_back({v[0], v[1]});
@@ -199,12 +200,11 @@ void read_landfast(const Reader& rd, const toml::table& dom, MeshSpec& spec) {
   const bool gshhg = spec.domain == DomainKind::gshhg;
   const int lo = gshhg ? kGshhgLandfastGroupBase : 1 + domain_sides;
   const int hi = gshhg ? kShorelineGroupBase - 1 : 100000000;
-  const std::string range = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                            "] (" +
-                            (gshhg ? std::string("box edges are 1-4, shorelines 100 and above")
-                                   : "the domain polygon's sides are 1-" +
-                                         std::to_string(domain_sides)) +
-                            "), not another landfast polygon's group";
+  const std::string range =
+      "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (" +
+      (gshhg ? std::string("box edges are 1-4, shorelines 100 and above")
+             : "the domain polygon's sides are 1-" + std::to_string(domain_sides)) +
+      "), not another landfast polygon's group";
   int k = 0;
   for (const toml::node& n : *a) {
     const std::string tname = "[[domain.landfast]] " + std::to_string(k);
@@ -217,7 +217,8 @@ void read_landfast(const Reader& rd, const toml::table& dom, MeshSpec& spec) {
     constexpr std::string_view one_of =
         "either lonlat_deg (a closed ring of [lon_deg, lat_deg] pairs) or file (a file of "
         "'lon_deg lat_deg' lines), not both";
-    if (w != nullptr && f != nullptr) tu::fail(rd.site(tname, "file", f), "given with lonlat_deg", one_of);
+    if (w != nullptr && f != nullptr)
+      tu::fail(rd.site(tname, "file", f), "given with lonlat_deg", one_of);
     if (w == nullptr && f == nullptr) tu::fail(rd.site(tname, "lonlat_deg", &n), "missing", one_of);
     if (w != nullptr) {
       l.ring = rd.ring(*w, rd.site(tname, "lonlat_deg", w));
@@ -241,7 +242,8 @@ void read_landfast(const Reader& rd, const toml::table& dom, MeshSpec& spec) {
         tu::fail(gs, "group " + std::to_string(l.group) + " is also " + other.name + "'s", range);
       }
     }
-    if (l.group > hi) tu::fail(gs, "default group " + std::to_string(l.group) + " is too large", range);
+    if (l.group > hi)
+      tu::fail(gs, "default group " + std::to_string(l.group) + " is too large", range);
     spec.landfast.push_back(std::move(l));
     ++k;
   }
@@ -400,9 +402,9 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
     spec.coast_refine.growth = rd.number(*ct, "[size.coast]", "growth", 0.01, 2.0, false, 0.2);
   }
   if (const toml::table* it = rd.table(size, "islands", kSizeIslandKeys, false, "size.islands")) {
-    spec.islands.diameter_fraction = rd.number(*it, "[size.islands]", "diameter_fraction",
-                                               kMinIslandFraction, kMaxIslandFraction, false,
-                                               spec.islands.diameter_fraction);
+    spec.islands.diameter_fraction =
+        rd.number(*it, "[size.islands]", "diameter_fraction", kMinIslandFraction,
+                  kMaxIslandFraction, false, spec.islands.diameter_fraction);
     spec.islands.growth =
         rd.number(*it, "[size.islands]", "growth", 0.01, 2.0, false, spec.islands.growth);
   }
@@ -463,10 +465,9 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
       if (a == nullptr) tu::fail(s, "is " + std::string(tu::type_name(*n)), allowed);
       for (const toml::node& g : *a) {
         if (g.is_string()) {
-          const std::size_t k =
-              spec.domain == DomainKind::gshhg
-                  ? tu::read_name(g, kBoxEdgeNames, tu::at(s, g))
-                  : 4 + tu::read_name(g, kPolygonGroupNames, tu::at(s, g));
+          const std::size_t k = spec.domain == DomainKind::gshhg
+                                    ? tu::read_name(g, kBoxEdgeNames, tu::at(s, g))
+                                    : 4 + tu::read_name(g, kPolygonGroupNames, tu::at(s, g));
           if (k < 4) {
             out.push_back(1 + static_cast<int>(k));
           } else {  // "landfast": every landfast polygon's group

@@ -123,7 +123,7 @@ RC_GTEST_PROP(MeshgenProperties, SmallIslandsAreKeptAsCoast, ()) {
   const double lon0 = *rc::gen::inRange(-179, 179);
   const double lat0 = *rc::gen::inRange(-75, 75);
   const double coslat = std::cos(geom::deg_to_rad(lat0));
-  const double radius_deg = 0.15;                 // the outer square's half side (~17 km)
+  const double radius_deg = 0.15;                      // the outer square's half side (~17 km)
   const double spacing_km = 111.0 * radius_deg / 3.0;  // ~5.5 km: about 40 cells
   const double diameter_km = spacing_km * (0.15 + 0.05 * *rc::gen::inRange(0, 14));
   const int corners = *rc::gen::inRange(3, 7);
@@ -156,9 +156,10 @@ RC_GTEST_PROP(MeshgenProperties, SmallIslandsAreKeptAsCoast, ()) {
     spec << (k ? ", " : "") << "[" << lon(ox + rad_deg * std::cos(a)) << ", "
          << lat0 + oy + rad_deg * std::sin(a) << "]";
   }
-  spec << "]]\n[size]\nspacing_km = " << spacing_km << "\n[size.islands]\ndiameter_fraction = "
-       << fraction << "\ngrowth = " << growth << "\n[elements]\nseed = " << seed
-       << "\nperturbation = " << perturbation << "\nsmoothing_iterations = " << smoothing << "\n";
+  spec << "]]\n[size]\nspacing_km = " << spacing_km
+       << "\n[size.islands]\ndiameter_fraction = " << fraction << "\ngrowth = " << growth
+       << "\n[elements]\nseed = " << seed << "\nperturbation = " << perturbation
+       << "\nsmoothing_iterations = " << smoothing << "\n";
   const MeshResult m = generate_mesh(parse_mesh_spec(spec.str(), "island.toml"));
   RC_ASSERT(m.islands.kept == 1);
   RC_ASSERT(m.islands.lost == 0);

@@ -545,7 +545,8 @@ version = 1
 kind = "polygon"
 outer_lonlat_deg = [[-170.0, 70.0], [-168.0, 70.0], [-168.0, 71.0], [-170.0, 71.0], [-170.0, 70.0]]
 islands_lonlat_deg = [[[-169.02, 70.5], [-168.98, 70.5], [-169.0, 70.52], [-169.02, 70.5]]]
-)") + extra + R"(
+)") + extra +
+         R"(
 [size]
 spacing_km = 8.0
 )";
@@ -557,7 +558,8 @@ double island_area_m2() {
     return geom::unit_from_lonlat({geom::deg_to_rad(lon), geom::deg_to_rad(lat)});
   };
   const geom::Vec3 a = u(-169.02, 70.5), b = u(-168.98, 70.5), c = u(-169.0, 70.52);
-  const double e = 2.0 * std::atan2(std::abs(a.dot(b.cross(c))), 1.0 + a.dot(b) + b.dot(c) + c.dot(a));
+  const double e =
+      2.0 * std::atan2(std::abs(a.dot(b.cross(c))), 1.0 + a.dot(b) + b.dot(c) + c.dot(a));
   return e * geom::kEarthRadius_m * geom::kEarthRadius_m;
 }
 
@@ -601,8 +603,9 @@ TEST(Meshgen, AnIslandSmallerThanACellIsKeptAsCoast) {
   EXPECT_LT(q.coverage_error, 1e-9);  // as in the first test
   // Other seeds and the largest perturbation: still kept.
   for (int seed : {2, 3, 4}) {
-    const MeshResult o = make(small_island("") + "[elements]\nperturbation = 0.35\nseed = " +
-                              std::to_string(seed) + "\n");
+    const MeshResult o =
+        make(small_island("") + "[elements]\nperturbation = 0.35\nseed = " + std::to_string(seed) +
+             "\n");
     EXPECT_EQ(o.islands.kept, 1) << seed;
     EXPECT_EQ(o.islands.lost, 0) << seed;
   }
@@ -680,7 +683,8 @@ open = [1]
 )";
   const MeshResult m = make(spec);
   std::string without = spec;
-  without.erase(without.find("[size.coast]"), without.find("[boundary]") - without.find("[size.coast]"));
+  without.erase(without.find("[size.coast]"),
+                without.find("[boundary]") - without.find("[size.coast]"));
   const MeshResult plain = make(without);
   EXPECT_GT(m.coast_refinement_sides, 0);
   EXPECT_EQ(plain.coast_refinement_sides, 0);
@@ -693,8 +697,9 @@ open = [1]
       const auto& v = r.file.records[e].vertices;
       bool on = false;
       for (const auto& p : v) {
-        on |= north ? std::abs(p.lat_deg - 70.5) < 1e-6
-                    : std::abs(p.lat_deg - 70.0) < 0.01 && p.lon_deg > -169.33 && p.lon_deg < -168.67;
+        on |= north
+                  ? std::abs(p.lat_deg - 70.5) < 1e-6
+                  : std::abs(p.lat_deg - 70.0) < 0.01 && p.lon_deg > -169.33 && p.lon_deg < -168.67;
       }
       if (on) a.push_back(shoelace(element_polygon(r, e)));
     }
@@ -730,7 +735,8 @@ version = 1
 kind = "polygon"
 outer_lonlat_deg = [[-170.0, 70.0], [-168.0, 70.0], [-168.0, 71.0], [-170.0, 71.0], [-170.0, 70.0]]
 [[domain.landfast]]
-)") + where + "\n" + extra + R"(
+)") + where +
+         "\n" + extra + R"(
 [size]
 spacing_km = 6.0
 )";
@@ -742,8 +748,8 @@ constexpr const char* kFastRing =
 TEST(Meshgen, LandfastIceIsSubtractedFromTheWaterAndWalledWithItsOwnGroup) {
   const MeshResult m = make(landfast(kFastRing));
   std::string square = landfast(kFastRing);
-  square = square.substr(0, square.find("[[domain.landfast]]")) +
-           square.substr(square.find("[size]"));
+  square =
+      square.substr(0, square.find("[[domain.landfast]]")) + square.substr(square.find("[size]"));
   const MeshResult w = make(square);
   EXPECT_EQ(m.landfast.polygons, 1);
   // Removed + left = the square's water (1e-6: Boost.Geometry's rescaled overlay moves the
@@ -770,8 +776,8 @@ TEST(Meshgen, LandfastIceIsSubtractedFromTheWaterAndWalledWithItsOwnGroup) {
     EXPECT_TRUE(r.bond);
     for (int k = 0; k < 2; ++k) {
       const auto& p = r.vertices[k];
-      off_m = std::max(off_m, geom::kEarthRadius_m *
-                                  std::abs(std::asin(unit(p.lon_deg, p.lat_deg).dot(pole))));
+      off_m = std::max(
+          off_m, geom::kEarthRadius_m * std::abs(std::asin(unit(p.lon_deg, p.lat_deg).dot(pole))));
     }
   }
   EXPECT_LT(off_m, 320.0);  // measured: 0.6 m
@@ -799,8 +805,8 @@ TEST(Meshgen, LandfastIceIsSubtractedFromTheWaterAndWalledWithItsOwnGroup) {
 }
 
 TEST(Meshgen, LandfastPolygonFromAFileGivesTheSameMesh) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("qusi_landfast_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("qusi_landfast_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::filesystem::path file = dir / "fast.txt";
   {
@@ -808,8 +814,7 @@ TEST(Meshgen, LandfastPolygonFromAFileGivesTheSameMesh) {
     f << "# landfast edge, lon lat\n-170.5 69.8\n-169.5,69.8\n\n-169.6\t71.2  # north\n"
          "-170.5 71.2\n-170.5 69.8\n";
   }
-  const std::string inline_file =
-      model::format_element_file(make(landfast(kFastRing)).file);
+  const std::string inline_file = model::format_element_file(make(landfast(kFastRing)).file);
   const std::string from_file =
       model::format_element_file(make(landfast("file = \"" + file.string() + "\"")).file);
   // The source line differs only in the name of the spec: compare the elements.
@@ -833,8 +838,7 @@ TEST(Meshgen, LandfastPolygonFromAFileGivesTheSameMesh) {
     std::ofstream f(dir / "open.txt");
     f << "-170.5 69.8\n-169.5 69.8\n-169.6 71.2\n-170.5 71.2\n";
   }
-  expect_error(landfast("file = \"" + (dir / "open.txt").string() + "\""),
-               {"bad.toml", "open"});
+  expect_error(landfast("file = \"" + (dir / "open.txt").string() + "\""), {"bad.toml", "open"});
   expect_error(landfast("file = \"" + (dir / "none.txt").string() + "\""),
                {"bad.toml", "cannot open", "none.txt"});
   std::filesystem::remove_all(dir);
@@ -866,8 +870,8 @@ TEST(Meshgen, BadLandfastPolygonsAreRefused) {
 }
 
 TEST(Meshgen, QusiMeshReportsIslandsAndLandfastAndRefusesBadLandfast) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("qusi_mesh_cli_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("qusi_mesh_cli_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   {
     std::ofstream s(dir / "good.toml");
@@ -875,14 +879,15 @@ TEST(Meshgen, QusiMeshReportsIslandsAndLandfastAndRefusesBadLandfast) {
   }
   {
     std::ofstream s(dir / "bad.toml");
-    s << landfast("lonlat_deg = [[-160.0, 69.8], [-159.0, 69.8], [-159.0, 70.2], [-160.0, "
-                  "70.2], [-160.0, 69.8]]");
+    s << landfast(
+        "lonlat_deg = [[-160.0, 69.8], [-159.0, 69.8], [-159.0, 70.2], [-160.0, "
+        "70.2], [-160.0, 69.8]]");
   }
   { std::ofstream noop(dir / "noop.py"); }  // no picture: the report's JSON is what is tested
-  const auto good = qusi::testing::run_qusi(
-      "mesh '" + (dir / "good.toml").string() + "' --out '" + (dir / "el.toml").string() +
-      "' --report '" + (dir / "rep").string() + "' --plot-script '" +
-      (dir / "noop.py").string() + "'");
+  const auto good =
+      qusi::testing::run_qusi("mesh '" + (dir / "good.toml").string() + "' --out '" +
+                              (dir / "el.toml").string() + "' --report '" + (dir / "rep").string() +
+                              "' --plot-script '" + (dir / "noop.py").string() + "'");
   EXPECT_EQ(good.code, 0) << good.out << good.err;
   EXPECT_NE(good.out.find("landfast ice        1 polygon(s)"), std::string::npos) << good.out;
   EXPECT_NE(good.out.find("islands             0 kept as coast"), std::string::npos) << good.out;
