@@ -74,6 +74,13 @@ int run_mesh(const MeshOptions& opt) {
             << num(q.ice_area_m2 * 1e-6, "%.8g") << " km2, relative error "
             << num(q.coverage_error, "%.3g") << "\n"
             << "overlaps            " << q.overlaps << "\n"
+            << "coast depth         min " << num(q.coast_depth.min, "%.3f") << ", p05 "
+            << num(q.coast_depth.p05, "%.3f") << ", median " << num(q.coast_depth.median, "%.3f")
+            << " x the local spacing; " << q.shallow_coast << " of " << m.coast.size()
+            << " shallower than " << num(meshgen::kMinCoastDepthFraction) << " ("
+            << q.shallow_land_limited << " reach ice beyond the land, " << q.shallow_shape_limited
+            << " meet walls from its other sides, "
+            << q.shallow_coast - q.shallow_land_limited - q.shallow_shape_limited << " other)\n"
             << "time step           limit " << num(q.dt_limit_s) << " s (1/omega_max, as qusi run; "
             << "regular hexagons at that element's spacing " << num(q.limit_element_dt_s) << " s)\n"
             << "dt ratio            min " << num(q.dt_ratio.min, "%.3f") << ", p05 "

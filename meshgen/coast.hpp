@@ -22,13 +22,22 @@ struct CoastParams {
 struct CoastElement {
   std::vector<int> v;  ///< counter-clockwise vertex ids (new landward vertices are appended)
   int group = 0;
+  /// Mean depth (area / length of the ice sides it backs) over the local spacing there.
+  double depth_fraction = 0.0;
+  /// Shallower than asked because at full depth it would reach ice beyond the land (a spit, an
+  /// island or a landfast piece narrower than the wall).
+  bool land_limited = false;
+  /// Shallower than asked because the walls from other sides of the land meet it first (a cape
+  /// sharper than the wall is deep, an island smaller than two walls).
+  bool shape_limited = false;
 };
 
 struct CoastStats {
   int elements = 0;
-  int shrunk = 0;   ///< elements whose depth had to be reduced
-  int dropped = 0;  ///< boundary sides left without a coast element (no valid shape found)
+  int shrunk = 0;   ///< elements shallower than depth_factor x the local spacing
+  int dropped = 0;  ///< coast sides left without a coast element (no valid shape found)
   int open_sides = 0;
+  int triangles = 0;  ///< sides that got a triangle because no run shape fitted
 };
 
 /// Group of the boundary side that starts at vertex u (its BoundaryPlace).

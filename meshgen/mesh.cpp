@@ -197,7 +197,11 @@ MeshResult generate_mesh(const MeshSpec& spec) {
   tp.max_aspect_ratio = spec.max_aspect_ratio;
   tp.material = spec.material;
   tp.open_groups = spec.open_groups;
-  tp.min_dt_ratio = spec.min_dt_ratio;
+  // The clean-up aims 10 % above the target: its plane own-ratio (meshgen/timestep.hpp) bounds
+  // the bonds but not every candidate collision World counts, and on the Bering spec the
+  // World ratio came out up to 2.5 % below the clean-up's (0.390 at a clean-up target of 0.4).
+  tp.min_dt_ratio = 1.1 * spec.min_dt_ratio;
+  tp.radius_m = spec.radius_m;
   res.planar = tessellate(region, h, tp, res.tess);
   if (res.planar.ice.empty()) {
     bad_domain(spec, "no element fits in the domain", "a domain larger than the spacing");

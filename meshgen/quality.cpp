@@ -83,6 +83,15 @@ QualityReport assess(const MeshResult& m, double radius_m) {
     }
   }
   q.ice = static_cast<int>(area.size());
+  std::vector<double> depth;
+  for (const CoastElement& c : m.coast) {
+    depth.push_back(c.depth_fraction);
+    const bool shallow = c.depth_fraction < kMinCoastDepthFraction;
+    q.shallow_coast += shallow ? 1 : 0;
+    q.shallow_land_limited += shallow && c.land_limited ? 1 : 0;
+    q.shallow_shape_limited += shallow && !c.land_limited && c.shape_limited ? 1 : 0;
+  }
+  q.coast_depth = distribution(depth);
   q.coast += q.landfast;
   q.ice_area_km2 = distribution(area);
   q.ice_aspect = distribution(aspect);
@@ -194,12 +203,13 @@ QualityReport assess(const MeshResult& m, double radius_m) {
   ws.params.planet.radius_m = radius_m;
   const model::World world(std::move(ws));
   const std::vector<double> w2 = world.element_stiffness_rate2();
+  const HexagonReference hex_ref(m.file.defaults, radius_m);
   std::vector<double> ratios;
   double w2_max = 0.0;
   double worst = std::numeric_limits<double>::infinity();
   for (std::size_t e = 0; e < n; ++e) {
     if (elements[e].kind != model::ElementKind::ice || !(w2[e] > 0.0)) continue;
-    const double hex = hexagon_dt_s(m.spacing_m[e], m.file.records[e].material);
+    const double hex = hex_ref.dt_s(m.spacing_m[e]);
     const double r = 1.0 / std::sqrt(w2[e]) / hex;
     ratios.push_back(r);
     if (w2[e] > w2_max) {
@@ -242,6 +252,11 @@ std::string report_json(const MeshResult& m, const QualityReport& q, const std::
                     {"worst_lonlat_deg", {q.worst_dt_at.lon_deg, q.worst_dt_at.lat_deg}},
                     {"worst_spacing_km", q.worst_dt_spacing_m * 1e-3}};
   j["landfast"] = {{"elements", q.landfast}, {"area_km2", q.landfast_area_m2 * 1e-6}};
+  j["coast_depth_fraction"] = to_json(q.coast_depth);
+  j["coast_shallower_than"] = {{"fraction", kMinCoastDepthFraction},
+                               {"elements", q.shallow_coast},
+                               {"reaching_ice_beyond_the_land", q.shallow_land_limited},
+                               {"meeting_other_walls", q.shallow_shape_limited}};
   j["bonds"] = {{"found", q.bonds},
                 {"expected_shared_sides", q.shared_sides},
                 {"ice_coast", q.ice_coast_bonds},
@@ -276,8 +291,16 @@ std::string plot_json(const MeshResult& m) {
     nlohmann::json xy = nlohmann::json::array();
     for (const Vec2& p : element_polygon(m, e)) xy.push_back({p.x() * 1e-3, p.y() * 1e-3});
     const bool ice = e < m.planar.ice.size() && !m.planar.landfast[e];
-    el.push_back(
-        {{"kind", ice ? "ice" : "coast"}, {"group", m.file.records[e].group}, {"xy_km", xy}});
+    // Coast elements' depth over the local spacing (-1: not a coast element from meshgen/coast).
+    const double depth =
+        e >= m.planar.ice.size() ? m.coast[e - m.planar.ice.size()].depth_fraction : -1.0;
+    el.push_back({{"kind", ice ? "ice" : "coast"},
+                  {"landfast", e < m.planar.ice.size() && !ice},
+                  {"depth_fraction", depth},
+                  {"land_limited",
+                   e >= m.planar.ice.size() && m.coast[e - m.planar.ice.size()].land_limited},
+                  {"group", m.file.records[e].group},
+                  {"xy_km", xy}});
   }
   j["elements"] = el;
   nlohmann::json rings = nlohmann::json::array();

@@ -31,7 +31,13 @@ struct QualityReport {
   int ice_coast_bonds = 0;
   double max_bond_mismatch_m = 0.0;
 
-  int landfast = 0;  ///< ice pieces the clean-up made immovable coast
+  /// Coast elements' mean depth over the local spacing (meshgen/coast.hpp), and how many are
+  /// shallower than kMinCoastDepthFraction.
+  Distribution coast_depth;
+  int shallow_coast = 0;
+  int shallow_land_limited = 0;   ///< of those, reaching ice beyond the land (CoastElement)
+  int shallow_shape_limited = 0;  ///< of those, meeting walls from other sides of the land
+  int landfast = 0;               ///< ice pieces the clean-up made immovable coast
   double landfast_area_m2 = 0.0;
   double dropped_open_area_m2 = 0.0;  ///< pieces on open sides left out (open water)
 
@@ -46,6 +52,10 @@ struct QualityReport {
   double limit_element_dt_s =
       0.0;  ///< hexagon_dt_s at the spacing of the element setting dt_limit_s
 };
+
+/// The coast depth `qusi mesh` aims for everywhere the land is wide enough: half the local
+/// spacing (the text: "comparable or larger than that of the local interior elements").
+inline constexpr double kMinCoastDepthFraction = 0.5;
 
 QualityReport assess(const MeshResult& mesh, double radius_m);
 

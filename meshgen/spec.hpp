@@ -74,10 +74,10 @@ struct MeshSpec {
 
   /// [quality]: no ice element may set a time step below this fraction of the limit of regular
   /// hexagons at its spacing (meshgen/timestep.hpp); the clean-up works to it and `qusi mesh`
-  /// refuses a mesh that misses it. 0.5: what a random Voronoi mesh's interior cells reach
-  /// without clean-up at the 5 % point (0.50 for Bering at perturbation 0.2), and what the
-  /// clean-up reaches for every element of the shipped specs.
-  double min_dt_ratio = 0.5;
+  /// refuses a mesh that misses it. 0.4: a random Voronoi mesh's interior cells reach 0.42 at
+  /// their 1 % point (Bering at perturbation 0.2, before any clean-up), so the clean-up only has
+  /// to touch the clipped and the unlucky cells; 0.4 of the 2 km hexagons' 0.89 s is 0.36 s.
+  double min_dt_ratio = 0.4;
 };
 
 MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name);

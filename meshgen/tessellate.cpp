@@ -758,52 +758,37 @@ double polygon_area(const std::vector<Vec2>& p) {
 
 namespace {
 
-// The time-step ratio element e is responsible for (meshgen/timestep.hpp): 1/ω of its stiffest
-// bond, over that of regular hexagons at the spacing at its centroid, with e's own compliance
-// (1/m + r²/I) standing in for its neighbour's. A bond's ω² is k (c_e + c_q) ≤ 2 k max(c_e, c_q),
-// so when every element meets the target this way, every bond does. Neighbours across shared
-// sides are free ice (landfast ones immovable); a side on the region's boundary bonds to an
-// immovable coast element, stood in for by a rectangle one local spacing deep (the coast's
-// default depth, meshgen/coast.hpp).
 // A merge may make an element up to this many local hexagon areas: two whole cells and a
 // sliver. Larger unions would trade a short time step for a coarse spot in the ice.
 constexpr double kMaxMergedAreaFraction = 2.5;
 
+// The time-step ratio element e is responsible for (meshgen/timestep.hpp own_rate2): 1/ω over
+// that of regular hexagons at the spacing at its centroid. Sides shared with free elements are
+// ice contacts, sides shared with landfast pieces and sides on a coast are walls, sides on open
+// boundaries have no contact.
 double dt_ratio(Mesh& mesh, const std::vector<Vec2>& V, int e, const SizeFunction& h,
-                const model::Material& mat) {
+                const model::Material& mat, const HexagonReference& ref,
+                const std::vector<int>& open_sorted, const PlanarRegion& region,
+                const std::vector<BoundaryPlace>& place) {
   auto& E = mesh.elements();
   if (mesh.fixed()[e]) return std::numeric_limits<double>::infinity();
   const auto pos = positions(V, E[e]);
-  const Vec2 cen = geom::area_moments(pos).centroid_m;
-  const double he = h(cen);
-  const model::Element me = plane_element(pos, mat);
-  const auto nb = mesh.neighbours(e);
-  std::vector<int> across(pos.size(), -1);
-  for (const auto& [k, q] : nb) across[k] = q;
-  double w2 = 0.0;
-  const std::size_t n = pos.size();
-  for (std::size_t k = 0; k < n; ++k) {
-    const Vec2& a = pos[k];
-    const Vec2& c = pos[(k + 1) % n];
-    if (across[k] >= 0) {
-      const auto& Q = E[across[k]];
-      const int u = E[e][k];
-      std::size_t j = 0;
-      while (Q[(j + 1) % Q.size()] != u) ++j;  // Q's side (w, u) is e's side (u, w) reversed
-      const model::Element mq = plane_element(positions(V, Q), mat);
-      const double own =
-          plane_bond_rate2(me, static_cast<int>(k), true, mq, static_cast<int>(j), false);
-      w2 = std::max(w2, mesh.fixed()[across[k]] ? own : 2.0 * own);
-    } else {
-      const Vec2 t = (c - a).normalized();
-      const Vec2 out(t.y(), -t.x());  // right of a -> c: outside a counter-clockwise element
-      const double d = h(0.5 * (a + c));
-      const std::vector<Vec2> coast{c, a, a + d * out, c + d * out};
-      const model::Element mc = plane_element(coast, mat, model::ElementKind::coast);
-      w2 = std::max(w2, plane_bond_rate2(me, static_cast<int>(k), true, mc, 0, false));
+  std::vector<SideContact> sides(pos.size(), SideContact::wall);
+  for (std::size_t k = 0; k < pos.size(); ++k) {
+    const int u = E[e][k];
+    if (place[u].ring < 0 || place[E[e][(k + 1) % pos.size()]].ring < 0) continue;
+    const int g = region.rings[place[u].ring].group[place[u].side];
+    if (std::binary_search(open_sorted.begin(), open_sorted.end(), g)) {
+      sides[k] = SideContact::none;
     }
   }
-  return w2 > 0.0 ? 1.0 / std::sqrt(w2) / hexagon_dt_s(he, mat) : 1.0;
+  for (const auto& [k, q] : mesh.neighbours(e)) {
+    sides[k] = mesh.fixed()[q] ? SideContact::wall : SideContact::ice;
+  }
+  const model::Element me = plane_element(pos, mat);
+  const double w2 = own_rate2(me, sides);
+  const double he = h(geom::area_moments(pos).centroid_m);
+  return w2 > 0.0 ? 1.0 / std::sqrt(w2) / ref.dt_s(he) : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace
@@ -1062,6 +1047,9 @@ PlanarMesh tessellate(const PlanarRegion& region, const SizeFunction& h,
   // nothing.
   auto& E = mesh.elements();
   auto& alive = mesh.alive();
+  const HexagonReference hex_ref(params.material, params.radius_m);
+  std::vector<int> open_groups = params.open_groups;
+  std::sort(open_groups.begin(), open_groups.end());
   const auto area_fraction = [&](const std::vector<Vec2>& pos) {
     return polygon_area(pos) / hexagon_area(h(geom::area_moments(pos).centroid_m));
   };
@@ -1069,7 +1057,8 @@ PlanarMesh tessellate(const PlanarRegion& region, const SizeFunction& h,
     const auto pos = positions(b.v, E[e]);
     return area_fraction(pos) < params.min_area_fraction ||
            aspect_ratio(pos) > params.max_aspect_ratio || !convex_ok(pos, kMinTurn_rad) ||
-           dt_ratio(mesh, b.v, e, h, params.material) < params.min_dt_ratio;
+           dt_ratio(mesh, b.v, e, h, params.material, hex_ref, open_groups, region, b.place) <
+               params.min_dt_ratio;
   };
   // Shape score of a re-split part: its area fraction (capped at 1: bigger is not better) over
   // its aspect ratio, which is what its own time-step ratio grows with.

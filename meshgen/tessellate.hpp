@@ -28,6 +28,7 @@ struct TessellationParams {
   double min_dt_ratio = 0.5;
   model::Material material;      ///< of the ice, for the time-step ratio
   std::vector<int> open_groups;  ///< boundary groups that are open water (no coast)
+  double radius_m = 6.371e6;     ///< of the sphere, for the hexagon reference
 };
 
 struct TessellationStats {

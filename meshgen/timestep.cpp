@@ -1,7 +1,10 @@
 #include "meshgen/timestep.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
+#include "contact/stiffness.hpp"
 #include "core/geom/polygon.hpp"
 #include "core/model/world.hpp"
 
@@ -18,30 +21,67 @@ model::Element plane_element(std::span<const geom::Vec2> poly, const model::Mate
   return e;
 }
 
-double plane_bond_rate2(const model::Element& a, int side_a, bool a_free, const model::Element& b,
-                        int side_b, bool b_free) {
-  // Body data on a sphere so large that the plane is the element's tangent plane; only mass,
-  // spin inertia and bounding radius enter contact_rate2, none of which depend on the radius.
-  constexpr double kRadius_m = 6.371e6;
-  const model::BodyData ba = model::derive_body(a, model::Equations::paper, kRadius_m);
-  const model::BodyData bb = model::derive_body(b, model::Equations::paper, kRadius_m);
-  const contact::BondSpec s = model::bond_spec_between(a, side_a, b, side_b, model::BondParams{});
-  return model::contact_rate2(model::bond_rate_stiffness_N_m(s), ba, a_free, bb, b_free);
+HexagonReference::HexagonReference(const model::Material& material, double radius_m) {
+  // Seven hexagons of side s = h/√3 around (lon, lat) = (0, 0), in the tangent plane there
+  // (gnomonic: x east, y north), every vertex computed once from its lattice position so that
+  // neighbours share vertices exactly and bond. Pointy-top hexagons: centres at axial (q, r).
+  constexpr double h = 1000.0;
+  const double s = h / std::sqrt(3.0);
+  const auto centre = [&](int q, int r) {
+    return geom::Vec2(h * (q + 0.5 * r), h * 0.5 * std::sqrt(3.0) * r);
+  };
+  const auto unit = [&](const geom::Vec2& p) {
+    return geom::Vec3(1.0, p.x() / radius_m, p.y() / radius_m).normalized();
+  };
+  const int axial[7][2] = {{0, 0}, {1, 0}, {0, 1}, {-1, 1}, {-1, 0}, {0, -1}, {1, -1}};
+  model::WorldSpec ws;
+  for (const auto& a : axial) {
+    const geom::Vec2 c = centre(a[0], a[1]);
+    std::vector<geom::Vec3> v;
+    for (int k = 0; k < 6; ++k) {
+      const double ang = (30.0 + 60.0 * k) * M_PI / 180.0;
+      // Rounded to a 1e-6 m grid, so that the vertex two hexagons share is one value.
+      geom::Vec2 p = c + s * geom::Vec2(std::cos(ang), std::sin(ang));
+      p = (p * 1e6).array().round() / 1e6;
+      v.push_back(unit(p));
+    }
+    ws.elements.push_back(model::make_element(v, radius_m, model::ElementKind::ice, 0, material));
+  }
+  ws.params.planet.radius_m = radius_m;
+  const model::World world(std::move(ws));
+  if (world.bonds().size() != 12) {
+    throw std::logic_error("HexagonReference: the seven hexagons did not bond (12 bonds)");
+  }
+  dt_1km_s_ = 1.0 / std::sqrt(world.element_stiffness_rate2()[0]);
 }
 
-double hexagon_dt_s(double spacing_m, const model::Material& material) {
-  // Two regular hexagons of side s = h/√3 sharing a side; in each, the shared side is side 0.
-  const double s = spacing_m / std::sqrt(3.0);
-  std::vector<geom::Vec2> hex;
-  for (int k = 0; k < 6; ++k) {
-    const double a = (k - 0.5) * M_PI / 3.0;  // side 0 (vertices 0 -> 1) faces +x
-    hex.push_back(s * geom::Vec2(std::cos(a), std::sin(a)));
+double own_rate2(const model::Element& e, const std::vector<SideContact>& sides) {
+  constexpr double kRadius_m = 6.371e6;  // only mass, spin inertia and bounding radius are used
+  const model::BodyData b = model::derive_body(e, model::Equations::paper, kRadius_m);
+  const double c = 1.0 / b.mass_kg + b.bounding_radius_m * b.bounding_radius_m /
+                                         b.spin_inertia_kg_m2;  // compliance, 1/kg
+  const double et = e.material.youngs_modulus_Pa * e.material.thickness_m;
+  const double gt = e.material.shear_modulus_Pa * e.material.thickness_m;
+  const std::size_t n = e.vertices_m.size();
+  double w2 = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (sides[k] == SideContact::none) continue;
+    const bool wall = sides[k] == SideContact::wall;
+    const geom::Vec2& a = e.vertices_m[k];
+    const geom::Vec2& d = e.vertices_m[(k + 1) % n];
+    const double lever = (0.5 * (a + d)).norm();
+    const double width = (d - a).norm();
+    // eq 9-10 with the same side on both ends (k = E t / 2d), or a wall of no lever (E t / d).
+    const double self = std::max(contact::series_stiffness(et, 1.0, lever, et, 1.0, lever),
+                                 contact::series_stiffness(gt, 1.0, lever, gt, 1.0, lever));
+    const double spring = wall ? 2.0 * self * width : self * width;
+    w2 = std::max(w2, spring * (wall ? c : 2.0 * c));
   }
-  std::vector<geom::Vec2> other;
-  for (int k = 0; k < 6; ++k) other.push_back(hex[(k + 3) % 6]);  // side 0 faces -x
-  const model::Element a = plane_element(hex, material);
-  const model::Element b = plane_element(other, material);
-  return 1.0 / std::sqrt(plane_bond_rate2(a, 0, true, b, 0, true));
+  // eq 19 with A = δ b_w against a copy of itself (k* from the mean apothem, eq 26's mean side).
+  const contact::CollisionSpec cs =
+      contact::make_collision_spec(b.collision_side, b.collision_side);
+  w2 = std::max(w2, model::collision_rate_stiffness_N_m(cs) * 2.0 * c);
+  return w2;
 }
 
 }  // namespace qusi::meshgen

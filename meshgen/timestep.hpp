@@ -1,9 +1,10 @@
 // The stable time step an element set implies (Sect. 5: small or thin elements "can greatly
-// limit the time-step"). The estimate is the one `qusi run` refuses dt by, 1/ω_max with ω² of
-// every contact from core/model/world.hpp's contact_rate2; here it is evaluated on the plane
-// polygons during the clean-up, and compared with the same estimate for regular hexagons at the
-// local spacing. That ratio is the clean-up's target ([quality] min_dt_ratio) and the report's
-// measure; the report itself evaluates the element file on the sphere through model::World.
+// limit the time-step"). The estimate is the one `qusi run` refuses dt by, 1/ω_max over every
+// bond and candidate collision (core/model/world.hpp contact_rate2, World::max_stiffness_rate2).
+// The reference is the same estimate for a patch of regular hexagons at the local spacing, and
+// the ratio of the two is the clean-up's target ([quality] min_dt_ratio) and the report's
+// measure. The report evaluates the element file itself on the sphere through model::World;
+// the clean-up, which works on plane polygons, uses own_rate2 below.
 #pragma once
 
 #include <span>
@@ -11,7 +12,6 @@
 
 #include "core/geom/types.hpp"
 #include "core/model/element.hpp"
-#include "core/model/params.hpp"
 
 namespace qusi::meshgen {
 
@@ -21,14 +21,31 @@ namespace qusi::meshgen {
 model::Element plane_element(std::span<const geom::Vec2> poly, const model::Material& material,
                              model::ElementKind kind = model::ElementKind::ice);
 
-/// ω² (1/s²) of a bond between side side_a of a and side side_b of b (the same side, seen from
-/// each), with the bond parameters of a case that sets none: what World gives that bond.
-double plane_bond_rate2(const model::Element& a, int side_a, bool a_free, const model::Element& b,
-                        int side_b, bool b_free);
+/// 1/ω (s) of the centre element of seven regular hexagons of centre spacing h (one and its six
+/// neighbours, bonded, on a sphere of radius_m), exactly as `qusi run` would estimate it. It is
+/// proportional to h for a given material (bond and collision stiffness ∝ 1/h, widths ∝ h,
+/// masses ∝ h², r²/I independent of h), so the class computes it once, at 1 km, and scales.
+class HexagonReference {
+ public:
+  HexagonReference(const model::Material& material, double radius_m);
+  double dt_s(double spacing_m) const noexcept { return dt_1km_s_ * spacing_m / 1000.0; }
 
-/// 1/ω (s) of the bond between two regular hexagons of centre spacing h_m: the limit a regular
-/// lattice of that spacing has. Exactly proportional to h_m for a given material (k ∝ 1/h,
-/// w_b ∝ h, m ∝ h², r²/I independent of h), which the tests check.
-double hexagon_dt_s(double spacing_m, const model::Material& material);
+ private:
+  double dt_1km_s_ = 0.0;
+};
+
+/// The ω² (1/s²) an element is responsible for, from its own geometry: for each side, the bond
+/// spring on that side with the element's own compliance 1/m + r²/I counted twice (for a
+/// neighbour of the same compliance) — or, for a side on a coast, once against a wall of no
+/// lever (the stiffest a coast element can make the bond); and a collision with a copy of
+/// itself. Every contact of two elements has ω² ≤ the larger of their own_rate2 (ω² = k (c_a +
+/// c_b) ≤ 2 k max(c_a, c_b), and k, a series spring, is at most that of the softer side paired
+/// with itself or with a wall), so elements that all meet the target give a mesh that does.
+enum class SideContact : char {
+  ice,   ///< bonded to another (free) element
+  wall,  ///< bonded to an immovable element (a coast, or a landfast piece)
+  none,  ///< open water
+};
+double own_rate2(const model::Element& e, const std::vector<SideContact>& sides);
 
 }  // namespace qusi::meshgen
