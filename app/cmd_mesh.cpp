@@ -97,7 +97,10 @@ int run_mesh(const MeshOptions& opt) {
             << m.tess.dropped_open << " left out on open sides ("
             << num(q.dropped_open_area_m2 * 1e-6) << " km2); " << m.tess.unmerged << " still bad; "
             << m.tess.dropped_rings << " rings smaller than an element dropped, "
-            << m.coast_stats.dropped << " coast sides without an element\n"
+            << m.coast_stats.dropped << " coast sides without an element ("
+            << m.coast_stats.backed_by_landfast
+            << " more backed by an immovable element across land too thin for one, "
+            << m.coast_stats.landfast_walls << " ice elements made landfast to wall one)\n"
             << "time                " << num(sec(t0, t1), "%.2f") << " s generate, "
             << num(sec(t1, t2), "%.2f") << " s check, " << num(sec(t2, t3), "%.2f") << " s write\n";
   if (dt_ok) std::cout << "wrote               " << opt.out << "\n";

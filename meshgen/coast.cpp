@@ -371,6 +371,8 @@ std::vector<CoastElement> coast_elements(PlanarMesh& mesh, const SizeFunction& h
     bool land_limited;
   };
   std::vector<Triangle> triangles;
+  std::vector<std::pair<int, int>> hole_sides;
+  std::vector<int> hole_groups;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     if (ok[i]) continue;
     const Run& r = runs[i];
@@ -380,6 +382,8 @@ std::vector<CoastElement> coast_elements(PlanarMesh& mesh, const SizeFunction& h
       const Vec2 n = right_normal(mesh.v[v] - mesh.v[u]);
       bool placed_one = false;
       bool limited = r.land_limited;
+      // The smallest triangle reaches a landfast piece or a coast element.
+      bool landfast_behind = false;
       for (int halving = 0; halving <= 12 && !placed_one; ++halving) {
         const Vec2 apex = mid + params.depth_factor * h(mid) * std::ldexp(1.0, -halving) * n;
         const std::vector<Vec2> t{mesh.v[v], mesh.v[u], apex};
@@ -388,12 +392,14 @@ std::vector<CoastElement> coast_elements(PlanarMesh& mesh, const SizeFunction& h
           if (overlap(t, ice_pos[e])) {
             good = false;
             limited = true;
+            landfast_behind = e < static_cast<int>(mesh.landfast.size()) && mesh.landfast[e];
             break;
           }
         }
         for (int j : good ? pgrid.query(t) : std::vector<int>{}) {
           if (overlap(t, placed[j])) {
             good = false;
+            landfast_behind = true;  // a coast element across: walled as well
             break;
           }
         }
@@ -403,7 +409,38 @@ std::vector<CoastElement> coast_elements(PlanarMesh& mesh, const SizeFunction& h
         triangles.push_back({u, v, r.group, apex, limited});
         placed_one = true;
       }
-      if (!placed_one) ++stats.dropped;
+      // A side whose land is too thin for any triangle, with a landfast piece or a coast
+      // element right across it, is walled by that immovable element; any other is a hole.
+      if (!placed_one) {
+        if (landfast_behind) {
+          ++stats.backed_by_landfast;
+        } else {
+          hole_sides.emplace_back(u, v);
+          hole_groups.push_back(r.group);
+        }
+      }
+    }
+  }
+
+  // A side with free ice right across land too thin for any element (a spit of no width in the
+  // data): the ice element it belongs to becomes landfast, so that it is the wall.
+  if (!hole_sides.empty()) {
+    std::unordered_map<std::uint64_t, int> owner;
+    for (std::size_t e = 0; e < mesh.ice.size(); ++e) {
+      const auto& p = mesh.ice[e];
+      for (std::size_t k = 0; k < p.size(); ++k) {
+        owner[key(p[k], p[(k + 1) % p.size()])] = static_cast<int>(e);
+      }
+    }
+    for (std::size_t i = 0; i < hole_sides.size(); ++i) {
+      const int e = owner.at(key(hole_sides[i].first, hole_sides[i].second));
+      if (mesh.landfast[e]) {  // already immovable: it is the wall
+        ++stats.backed_by_landfast;
+        continue;
+      }
+      mesh.landfast[e] = 1;
+      mesh.landfast_group[e] = hole_groups[i];
+      ++stats.landfast_walls;
     }
   }
 

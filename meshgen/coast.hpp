@@ -38,6 +38,12 @@ struct CoastStats {
   int dropped = 0;  ///< coast sides left without a coast element (no valid shape found)
   int open_sides = 0;
   int triangles = 0;  ///< sides that got a triangle because no run shape fitted
+  /// Sides on land too thin for any element whose other side is a landfast piece or a coast
+  /// element (immovable): walled by it, not holes.
+  int backed_by_landfast = 0;
+  /// Ice elements made landfast because a side of theirs faced free ice across land of no
+  /// width, where no coast element fits: the element is the wall there.
+  int landfast_walls = 0;
 };
 
 /// Group of the boundary side that starts at vertex u (its BoundaryPlace).

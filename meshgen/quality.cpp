@@ -279,6 +279,9 @@ std::string report_json(const MeshResult& m, const QualityReport& q, const std::
                  {"dropped_area_km2", t.dropped_area_m2 * 1e-6},
                  {"coast_shrunk", m.coast_stats.shrunk},
                  {"coast_dropped", m.coast_stats.dropped},
+                 {"coast_triangles", m.coast_stats.triangles},
+                 {"coast_sides_backed_by_landfast", m.coast_stats.backed_by_landfast},
+                 {"landfast_walls", m.coast_stats.landfast_walls},
                  {"open_sides", m.coast_stats.open_sides}};
   return j.dump(2) + "\n";
 }

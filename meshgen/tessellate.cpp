@@ -786,8 +786,10 @@ double dt_ratio(Mesh& mesh, const std::vector<Vec2>& V, int e, const SizeFunctio
     sides[k] = mesh.fixed()[q] ? SideContact::wall : SideContact::ice;
   }
   const model::Element me = plane_element(pos, mat);
-  const double w2 = own_rate2(me, sides);
   const double he = h(geom::area_moments(pos).centroid_m);
+  // Coast elements (meshgen/coast.hpp) back about 1.5 spacings of coast and are up to one
+  // deep: their mean side is about 1.25 spacings.
+  const double w2 = own_rate2(me, sides, 1.25 * he);
   return w2 > 0.0 ? 1.0 / std::sqrt(w2) / ref.dt_s(he) : std::numeric_limits<double>::infinity();
 }
 

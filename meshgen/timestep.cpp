@@ -55,7 +55,8 @@ HexagonReference::HexagonReference(const model::Material& material, double radiu
   dt_1km_s_ = 1.0 / std::sqrt(world.element_stiffness_rate2()[0]);
 }
 
-double own_rate2(const model::Element& e, const std::vector<SideContact>& sides) {
+double own_rate2(const model::Element& e, const std::vector<SideContact>& sides,
+                 double wall_mean_side_m) {
   constexpr double kRadius_m = 6.371e6;  // only mass, spin inertia and bounding radius are used
   const model::BodyData b = model::derive_body(e, model::Equations::paper, kRadius_m);
   const double c = 1.0 / b.mass_kg + b.bounding_radius_m * b.bounding_radius_m /
@@ -81,6 +82,12 @@ double own_rate2(const model::Element& e, const std::vector<SideContact>& sides)
   const contact::CollisionSpec cs =
       contact::make_collision_spec(b.collision_side, b.collision_side);
   w2 = std::max(w2, model::collision_rate_stiffness_N_m(cs) * 2.0 * c);
+  // Against a wall: k* of a side with no lever is E t / apothem, and the mean side is the
+  // pair's (eq 26); the wall is immovable, so e's compliance counts once.
+  if (std::find(sides.begin(), sides.end(), SideContact::wall) != sides.end()) {
+    const double k_wall = et / b.collision_side.mean_apothem_m;
+    w2 = std::max(w2, k_wall * 0.5 * (b.collision_side.mean_side_m + wall_mean_side_m) * c);
+  }
   return w2;
 }
 

@@ -46,6 +46,9 @@ enum class SideContact : char {
   wall,  ///< bonded to an immovable element (a coast, or a landfast piece)
   none,  ///< open water
 };
-double own_rate2(const model::Element& e, const std::vector<SideContact>& sides);
+/// wall_mean_side_m: the mean side of the coast elements near e (for the collision candidates
+/// World counts with them: a wall of no apothem and that mean side, eq 19 and 26).
+double own_rate2(const model::Element& e, const std::vector<SideContact>& sides,
+                 double wall_mean_side_m);
 
 }  // namespace qusi::meshgen
