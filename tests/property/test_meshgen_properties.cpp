@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -12,7 +13,10 @@
 #include "core/geom/intersection.hpp"
 #include "core/geom/polygon.hpp"
 #include "core/model/bond_detection.hpp"
+#include "core/model/world.hpp"
 #include "meshgen/mesh.hpp"
+#include "meshgen/quality.hpp"
+#include "meshgen/timestep.hpp"
 #include "meshgen/spec.hpp"
 
 namespace qusi::meshgen {
@@ -107,6 +111,64 @@ RC_GTEST_PROP(MeshgenProperties, RandomDomainsGiveValidTilings, ()) {
   const auto bonds = model::detect_bonds(elements, model::bond_flags(m.file), geom::kEarthRadius_m);
   RC_ASSERT(static_cast<int>(bonds.bonds.size()) == shared);
   RC_ASSERT(bonds.violations.empty());
+
+  // The time-step guarantee (issue 13): qusi run's estimate puts every ice element at the
+  // [quality] target or above, and every coast side has its wall.
+  const QualityReport q = assess(m, geom::kEarthRadius_m);
+  RC_ASSERT(q.dt_ratio.min >= 0.4);
+  RC_ASSERT(m.coast_stats.dropped == 0);
+}
+
+// The clean-up's own ratio (meshgen/timestep.hpp own_rate2) is conservative: for two random
+// convex elements sharing a side, the ω² World finds for their bond and their collision
+// candidate is at most the larger of their own_rate2. A random convex polygon A (vertices on a
+// circle), and B its mirror image across one side stretched and sheared away from it (an
+// affine map fixing that side keeps B convex and the side shared vertex for vertex).
+RC_GTEST_PROP(MeshgenProperties, OwnRateBoundsWhatWorldFindsForTwoElements, ()) {
+  const int n = *rc::gen::inRange(3, 9);
+  const double radius = 100.0 + 10.0 * *rc::gen::inRange(0, 300);  // 100 m to 3.1 km
+  std::vector<double> ang;
+  for (int k = 0; k < n; ++k) ang.push_back(*rc::gen::inRange(0, 3600) * geom::kPi / 1800.0);
+  std::sort(ang.begin(), ang.end());
+  ang.erase(std::unique(ang.begin(), ang.end()), ang.end());
+  RC_PRE(ang.size() >= 3u);
+  std::vector<Vec2> a;
+  for (double t : ang) a.push_back(radius * Vec2(std::cos(t), std::sin(t)));
+  RC_PRE(geom::check_convex_polygon(a).ok());
+  const std::size_t k = *rc::gen::inRange<std::size_t>(0, a.size());
+  const Vec2 p = a[k], q = a[(k + 1) % a.size()];
+  const Vec2 t = (q - p).normalized();
+  const Vec2 nrm(t.y(), -t.x());  // outward of A across side k
+  const double stretch = 0.05 * *rc::gen::inRange(2, 60);  // 0.1 to 3
+  const double shear = 0.05 * *rc::gen::inRange(-20, 21);  // -1 to 1
+  std::vector<Vec2> b{q, p};  // B's side 0 is A's side k reversed
+  for (std::size_t m = 2; m < a.size(); ++m) {
+    const Vec2 r = a[(k + m) % a.size()] - p;
+    const double along = r.dot(t), off = -r.dot(nrm);  // off > 0 inside A
+    b.push_back(p + (along + shear * off) * t + stretch * off * nrm);
+  }
+  std::reverse(b.begin() + 2, b.end());
+  RC_PRE(geom::check_convex_polygon(b).ok());
+  model::Material mat;
+  const auto on_sphere = [&](const std::vector<Vec2>& poly) {
+    std::vector<geom::Vec3> u;
+    for (const Vec2& x : poly) {
+      u.push_back(geom::Vec3(1.0, x.x() / geom::kEarthRadius_m, x.y() / geom::kEarthRadius_m)
+                      .normalized());
+    }
+    return model::make_element(u, geom::kEarthRadius_m, model::ElementKind::ice, 0, mat);
+  };
+  model::WorldSpec ws;
+  ws.elements = {on_sphere(a), on_sphere(b)};
+  const model::World w(std::move(ws));
+  RC_ASSERT(w.bonds().size() == 1u);
+  std::vector<SideContact> sa(a.size(), SideContact::none), sb(b.size(), SideContact::none);
+  sa[k] = SideContact::ice;
+  sb[0] = SideContact::ice;
+  const double own = std::max(own_rate2(plane_element(a, mat), sa, 0.0),
+                              own_rate2(plane_element(b, mat), sb, 0.0));
+  // 1e-6: the plane and the sphere differ by (size / R)^2 < 1e-6 at these sizes.
+  RC_ASSERT(w.max_stiffness_rate2() <= own * (1.0 + 1e-6));
 }
 
 }  // namespace
