@@ -75,5 +75,21 @@ TEST(MeshgenTimestep, ShippedBeringSpecMeetsItsTargetForSeedsOneToFour) {
   }
 }
 
+// The other shipped specs, one seed each: a narrow high-Arctic strait, a box across the
+// antimeridian, a southern-hemisphere ice-shelf coast.
+TEST(MeshgenTimestep, ShippedSpecsInOtherSettingsMeetTheirTarget) {
+  for (const char* name : {"nares-strait", "chukchi-antimeridian", "mcmurdo-sound"}) {
+    const MeshSpec spec =
+        read_mesh_spec(std::string(QUSI_SOURCE_DIR) + "/cases/mesh/" + name + ".toml");
+    const MeshResult m = generate_mesh(spec);
+    const QualityReport q = assess(m, spec.radius_m);
+    EXPECT_GE(q.dt_ratio.min, spec.min_dt_ratio) << name;
+    EXPECT_EQ(m.coast_stats.dropped, 0) << name;
+    EXPECT_EQ(q.overlaps, 0) << name;
+    EXPECT_LT(q.coverage_error, 1e-9) << name;
+    EXPECT_EQ(q.bonds, q.shared_sides) << name;
+  }
+}
+
 }  // namespace
 }  // namespace qusi::meshgen
