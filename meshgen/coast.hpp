@@ -1,10 +1,14 @@
-// Coastal boundary elements (Sect. 5, Fig. 5d): one immovable quadrilateral per boundary side
-// of the ice, sharing that side's two vertices so that it can bond to the ice element (or be
-// left free, Sect. 2.6), extending landward along the bisectors of the boundary corners (the two
-// quadrilaterals at a corner share the bisector side, so they neither overlap nor leave a gap).
-// Depth: depth_factor x the local spacing, so that the wall is at least as thick as the ice
-// elements next to it; where a quadrilateral would be non-convex or overlap another element
-// (narrow spits, small islands) the depth is halved at its corners until it fits.
+// Coastal boundary elements (Sect. 5, Fig. 5d): immovable elements behind the ice's coast
+// sides, one per run of consecutive sides of one group about 1.5 local spacings long that one
+// convex element can back, sharing all the run's vertices so that it can bond to every ice
+// element along it (or be left free, Sect. 2.6), extending landward along the bisectors of the
+// runs' chord normals (neighbouring elements share the bisector side, so they neither overlap
+// nor leave a gap). Depth: depth_factor x the local spacing, "comparable or larger than that of
+// the local interior elements where possible"; where an element would be non-convex or overlap
+// another (capes, spits, small islands, the opposite shore of a narrow channel) its run is split
+// and its end depths reduced, then regrown where they fit; a side nothing fits on gets a
+// triangle, and a side on land of no width is walled by the immovable element across it (or its
+// ice element is made landfast). docs/meshgen.md "The algorithm", step 9.
 #pragma once
 
 #include <vector>

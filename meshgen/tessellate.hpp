@@ -2,8 +2,9 @@
 // region, smoothed towards equilateral Delaunay triangles (spring smoothing after Persson and
 // Strang's DistMesh), displaced at random by a fraction of the local spacing (explicit seed),
 // the Voronoi cells of the displaced points, clipped to the region along its rings, non-convex
-// pieces split into convex ones, and pieces that are too small or too thin merged into
-// neighbours, straightening the interfaces so that every element stays convex.
+// pieces split into convex ones, and pieces that are too small, too thin or that would limit
+// the time step (meshgen/timestep.hpp) merged, re-split, reshaped or replaced (made landfast on
+// a coast, left out on an open side), keeping every element convex (docs/meshgen.md, step 8).
 //
 // All vertices live in one table and elements hold indices into it: a vertex shared by several
 // elements is computed once, so it maps to one point on the sphere (Sect. 5) and neighbours bond.
