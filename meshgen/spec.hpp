@@ -45,7 +45,7 @@ struct CoastRefinement {
 /// its ring crosses several Voronoi cells and is clipped like any coast (docs/meshgen.md).
 struct IslandRefinement {
   double diameter_fraction = 0.25;
-  double growth = 0.2;
+  double growth = 0.1;  ///< 0.2 left elements in the grading that miss the time-step target
 };
 /// The allowed [size.islands] diameter_fraction (docs/meshgen.md: why at most this).
 inline constexpr double kMinIslandFraction = 0.02, kMaxIslandFraction = 0.3;

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <string>
 
 #include "core/geom/intersection.hpp"
@@ -342,13 +343,27 @@ TEST(Meshgen, GshhgShorelineWidthOfTheBeringStrait) {
 TEST(Meshgen, BeringStraitWidthInTheMeshMatchesTheShoreline) {
   for (char res : {'l', 'i'}) {
     const MeshResult m = make(bering(res, 2.0), "bering.toml");
-    // The strait in the mesh: the ice-side sides (vertices 0 and 1) of the coast elements of
-    // the Asian shore (group 100 + 0) and of the Alaskan shore (100 + 2).
-    std::vector<std::vector<model::LonLatDeg>> asia, alaska;
+    // The strait in the mesh: the ice-side sides of the coast elements of the Asian shore
+    // (group 100 + 0) and of the Alaskan shore (100 + 2). A coast element backs a run of
+    // boundary sides: its ice-side vertices come first and are the ones ice elements share
+    // (vertices 0 and 1 alone sample a run only at its end).
+    std::set<std::pair<double, double>> ice_vertices;
     for (const auto& r : m.file.records) {
-      if (r.kind != model::ElementKind::coast) continue;
-      if (r.group == 100) asia.push_back({r.vertices[0], r.vertices[1]});
-      if (r.group == 102) alaska.push_back({r.vertices[0], r.vertices[1]});
+      if (r.kind != model::ElementKind::ice) continue;
+      for (const auto& v : r.vertices) ice_vertices.insert({v.lon_deg, v.lat_deg});
+    }
+    // Only the walls built on the outline (the records after the planar ice): ice pieces the
+    // clean-up made landfast are immovable ice in the water, not the shoreline.
+    std::vector<std::vector<model::LonLatDeg>> asia, alaska;
+    for (std::size_t e = m.planar.ice.size(); e < m.file.records.size(); ++e) {
+      const auto& r = m.file.records[e];
+      if (r.kind != model::ElementKind::coast || (r.group != 100 && r.group != 102)) continue;
+      std::vector<model::LonLatDeg> side;
+      for (const auto& v : r.vertices) {
+        if (!ice_vertices.count({v.lon_deg, v.lat_deg})) break;
+        side.push_back(v);
+      }
+      if (side.size() >= 2) (r.group == 100 ? asia : alaska).push_back(std::move(side));
     }
     ASSERT_GT(asia.size(), 20u);
     ASSERT_GT(alaska.size(), 20u);
