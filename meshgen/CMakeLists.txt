@@ -9,7 +9,7 @@ find_package(CGAL REQUIRED)
 
 qusi_library(qusi_meshgen
   SOURCES spec.cpp cut.cpp gshhg.cpp projection.cpp region.cpp size_function.cpp delaunay.cpp
-          tessellate.cpp coast.cpp mesh.cpp quality.cpp
+          tessellate.cpp coast.cpp mesh.cpp quality.cpp estimate.cpp
   DEPS qusi_core
   PRIVATE_DEPS tomlplusplus::tomlplusplus PROJ::proj CGAL::CGAL nlohmann_json::nlohmann_json)
 # The report's plot script (scripts/plot_mesh.py), located from the source tree.
