@@ -19,6 +19,8 @@ namespace {
 
 constexpr std::int64_t kDelta = 65535;  // GSHHS_MAX_DELTA: offsets per bin side
 constexpr double kBoxInset_deg = 1e-7;
+// A box edge closer to a pole than this (11 cm) is the pole: its points become one vertex.
+constexpr double kPoleSnap_deg = 1e-6;
 
 struct Segment {
   std::vector<std::pair<std::int64_t, std::int64_t>> p;  // global integer coordinates
@@ -376,6 +378,39 @@ Clipped clip_chains(const std::vector<Chain>& chains, const Clipper& cl, bool re
   return out;
 }
 
+/// A box reaching a pole has a north (south) edge of zero length there: every run of ring points
+/// on it becomes one point at the pole, carrying the group of the side that leaves the run (the
+/// meridian edge). Without this the edge 1e-7 deg from the pole gives sides of a few
+/// millimetres whose coast elements invert to coincident vertices.
+void collapse_poles(LonLatRing& ring, const GshhgBox& box) {
+  const bool north = box.lat_max_deg > 90.0 - kPoleSnap_deg;
+  const bool south = box.lat_min_deg < -90.0 + kPoleSnap_deg;
+  if (!north && !south) return;
+  const double y1 = box.lat_max_deg - kBoxInset_deg, y0 = box.lat_min_deg + kBoxInset_deg;
+  const auto pole = [&](const model::LonLatDeg& p) {
+    return (north && p.lat_deg >= y1) ? 1 : (south && p.lat_deg <= y0) ? -1 : 0;
+  };
+  const std::size_t n = ring.points.size();
+  std::size_t start = 0;  // a point off the poles, so that no run wraps around the end
+  while (start < n && pole(ring.points[start]) != 0) ++start;
+  if (start == n) return;
+  LonLatRing out;
+  const double mid_lon = 0.5 * (box.lon_min_deg + box.lon_max_deg);
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t k = (start + j) % n;
+    const int p = pole(ring.points[k]);
+    const bool same_run = p != 0 && !out.points.empty() &&
+                          pole(out.points.back()) == p && out.points.back().lat_deg == 90.0 * p;
+    if (same_run) {
+      out.group.back() = ring.group[k];
+      continue;
+    }
+    out.points.push_back(p != 0 ? model::LonLatDeg{mid_lon, 90.0 * p} : ring.points[k]);
+    out.group.push_back(ring.group[k]);
+  }
+  ring = std::move(out);
+}
+
 }  // namespace
 
 std::string gshhg_file(const std::string& dir, char res) {
@@ -439,6 +474,7 @@ GshhgWater read_gshhg_water(const std::string& file, const GshhgBox& box,
         }
       }
     }
+    collapse_poles(ring, box);
     out.rings.push_back(std::move(ring));
   }
   for (std::size_t h = 0; h < c.holes.size(); ++h) {

@@ -31,7 +31,7 @@ struct Projection::Impl {
 };
 
 Projection::Projection(ProjectionKind kind, double lon0_deg, double lat0_deg, double radius_m)
-    : impl_(std::make_unique<Impl>()), kind_(kind) {
+    : impl_(std::make_unique<Impl>()), kind_(kind), lon0_deg_(lon0_deg) {
   using model::toml_util::format_number;
   // A bare "+proj=..." definition is a conversion that takes radians (shared/PACKAGES.md). +R
   // puts it on the model's sphere rather than an ellipsoid.
@@ -68,6 +68,19 @@ void Projection::inverse_deg(const geom::Vec2& xy_m, double& lon_deg, double& la
   PJ_COORD c = proj_coord(xy_m.x(), xy_m.y(), 0.0, 0.0);
   const PJ_COORD r = proj_trans(impl_->pj, PJ_INV, c);
   if (!std::isfinite(r.lp.lam) || !std::isfinite(r.lp.phi)) {
+    // PROJ's oblique inverse takes asin of a value that rounds to just above 1 at a pole itself
+    // (a box reaching 90 deg has the pole as a vertex): that point is the pole. 1e-6 m: far
+    // below any element, far above the rounding of a forward projection (~1e-9 m).
+    for (const double lat : {90.0, -90.0}) {
+      PJ_COORD pc = proj_coord(0.0, geom::deg_to_rad(lat), 0.0, 0.0);
+      const PJ_COORD q = proj_trans(impl_->pj, PJ_FWD, pc);
+      if (std::isfinite(q.xy.x) && std::hypot(q.xy.x - xy_m.x(), q.xy.y - xy_m.y()) < 1e-6) {
+        lon_deg = std::remainder(lon0_deg_, 360.0);  // in [-180, 180]
+        if (lon_deg == -180.0) lon_deg = 180.0;
+        lat_deg = lat;
+        return;
+      }
+    }
     throw InputError("projection '" + definition_ + "': plane point (" + std::to_string(xy_m.x()) +
                      ", " + std::to_string(xy_m.y()) + ") m has no inverse");
   }

@@ -42,6 +42,7 @@ class Projection {
   std::unique_ptr<Impl> impl_;
   std::string definition_;
   ProjectionKind kind_;
+  double lon0_deg_ = 0.0;  ///< the longitude given to a pole (any is right there)
 };
 
 }  // namespace qusi::meshgen
