@@ -33,6 +33,8 @@ constexpr std::string_view kMaterialKeys[] = {"thickness_m", "density_kg_m3", "y
                                               "shear_modulus_Pa"};
 constexpr std::string_view kSphereKeys[] = {"radius_m"};
 constexpr std::string_view kBoxEdgeNames[] = {"south", "east", "north", "west"};
+// Spacings (km), both bounds included (docs/meshgen.md "Ranges"): 1 m to 10,000 km.
+constexpr double kMinSpacing_km = 1e-3, kMaxSpacing_km = 1e4;
 
 struct Reader {
   const MeshSpec& spec;
@@ -117,6 +119,66 @@ struct Reader {
   }
 };
 
+/// The smallest box side accepted (deg; about 1.1 m, the smallest spacing): GSHHG edges are
+/// moved inwards by 1e-7 deg, which needs a box much wider than 2e-7 deg.
+constexpr double kMinBoxSide_deg = 1e-5;
+
+/// A gshhg box: lat_min < lat_max, and lon_min eastwards to lon_max (across the antimeridian
+/// when lon_max < lon_min) more than 0 and at most 180 deg; lon_max_deg is made lon_min + width.
+void check_box(MeshSpec& spec, const toml::table& dom, const Reader& rd) {
+  const std::string lat_allowed = "lat_max_deg above lat_min_deg by at least " +
+                                  tu::format_number(kMinBoxSide_deg) + " deg, both in [-90, 90]";
+  const tu::Site lat_site = rd.site("[domain]", "lat_max_deg", dom.get("lat_max_deg"));
+  const std::string lat_min = tu::format_number(spec.lat_min_deg);
+  if (spec.lat_max_deg == spec.lat_min_deg) {
+    tu::fail(lat_site, "equals lat_min_deg (" + lat_min + "): the box has no height (it is empty)",
+             lat_allowed);
+  }
+  if (spec.lat_max_deg < spec.lat_min_deg) {
+    tu::fail(lat_site,
+             "is " + tu::format_number(spec.lat_max_deg) + ", south of lat_min_deg (" + lat_min +
+                 "): the box is empty",
+             lat_allowed);
+  }
+  if (spec.lat_max_deg - spec.lat_min_deg < kMinBoxSide_deg) {
+    tu::fail(lat_site,
+             "gives a box " + tu::format_number(spec.lat_max_deg - spec.lat_min_deg) +
+                 " deg high",
+             lat_allowed);
+  }
+  // A box whose lon_max is below lon_min crosses the antimeridian eastwards.
+  const std::string lon_allowed =
+      "a box from lon_min_deg eastwards to lon_max_deg, at least " +
+      tu::format_number(kMinBoxSide_deg) +
+      " and at most 180 deg wide (lon_max_deg < lon_min_deg crosses the antimeridian); a full "
+      "circle of longitude is not a box";
+  const tu::Site lon_site = rd.site("[domain]", "lon_max_deg", dom.get("lon_max_deg"));
+  const double diff = spec.lon_max_deg - spec.lon_min_deg;
+  const std::string lon_max = tu::format_number(spec.lon_max_deg);
+  if (diff == 0.0) {
+    tu::fail(lon_site, "is " + lon_max + ", equal to lon_min_deg: the box has no width",
+             lon_allowed);
+  }
+  if (std::fmod(diff, 360.0) == 0.0) {
+    tu::fail(lon_site,
+             "is " + lon_max + ", the same meridian as lon_min_deg (" +
+                 tu::format_number(spec.lon_min_deg) +
+                 "): that is a full circle of longitude (a band round the pole), not a box",
+             lon_allowed);
+  }
+  double width = diff;
+  while (width <= 0.0) width += 360.0;
+  while (width > 360.0) width -= 360.0;
+  if (width > 180.0 || width < kMinBoxSide_deg) {
+    tu::fail(lon_site,
+             "gives a box " + tu::format_number(width) + " deg wide (from " +
+                 tu::format_number(spec.lon_min_deg) + " eastwards to " +
+                 tu::format_number(spec.lon_max_deg) + ")",
+             lon_allowed);
+  }
+  spec.lon_max_deg = spec.lon_min_deg + width;
+}
+
 }  // namespace
 
 MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
@@ -184,20 +246,7 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
     spec.lon_max_deg = rd.number(dom, "[domain]", "lon_max_deg", -180.0, 360.0, true, 0.0);
     spec.lat_min_deg = rd.number(dom, "[domain]", "lat_min_deg", -90.0, 90.0, true, 0.0);
     spec.lat_max_deg = rd.number(dom, "[domain]", "lat_max_deg", -90.0, 90.0, true, 0.0);
-    if (!(spec.lat_max_deg > spec.lat_min_deg)) {
-      tu::fail(rd.site("[domain]", "lat_max_deg", dom.get("lat_max_deg")),
-               "is not above lat_min_deg (the box is empty)", "lat_max_deg > lat_min_deg");
-    }
-    // A box whose lon_max is below lon_min crosses the antimeridian eastwards.
-    double width = spec.lon_max_deg - spec.lon_min_deg;
-    while (width <= 0.0) width += 360.0;
-    if (spec.lon_max_deg == spec.lon_min_deg || width > 180.0) {
-      tu::fail(rd.site("[domain]", "lon_max_deg", dom.get("lon_max_deg")),
-               "gives a box " + tu::format_number(width) + " deg wide",
-               "a box from lon_min_deg eastwards to lon_max_deg, more than 0 and at most 180 deg "
-               "wide (lon_max_deg < lon_min_deg crosses the antimeridian)");
-    }
-    spec.lon_max_deg = spec.lon_min_deg + width;
+    check_box(spec, dom, rd);
     spec.min_island_area_km2 =
         rd.number(dom, "[domain]", "min_island_area_km2", 0.0, 1e9, false, 0.0);
     if (const toml::node* r = dom.get("resolution")) {
@@ -223,7 +272,8 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
 
   // [size]
   const toml::table& size = *rd.table(root, "size", kSizeKeys, true);
-  spec.spacing_m = 1e3 * rd.number(size, "[size]", "spacing_km", 1e-3, 1e4, true, 0.0, true);
+  spec.spacing_m = 1e3 * rd.number(size, "[size]", "spacing_km", kMinSpacing_km, kMaxSpacing_km,
+                                   true, 0.0);
   if (const toml::node* rf = size.get("refine")) {
     const toml::array* a = rf->as_array();
     if (a == nullptr || !a->is_array_of_tables()) {
@@ -253,7 +303,8 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
       } else {
         r.where = rd.ring(*w, ws);
       }
-      r.spacing_m = 1e3 * rd.number(t, tname, "spacing_km", 1e-3, 1e4, true, 0.0, true);
+      r.spacing_m = 1e3 * rd.number(t, tname, "spacing_km", kMinSpacing_km, kMaxSpacing_km, true,
+                                    0.0);
       r.growth = rd.number(t, tname, "growth", 0.01, 2.0, false, 0.2);
       spec.refine.push_back(std::move(r));
     }
@@ -306,9 +357,10 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
       const tu::Site s = rd.site("[boundary]", key, n);
       const std::string allowed =
           spec.domain == DomainKind::gshhg
-              ? "an array of group numbers (1 south, 2 east, 3 north, 4 west box edges; 100 + "
-                "GSHHS id for shorelines) or the names south, east, north, west"
-              : "an array of group numbers (1 + side number of the domain polygon)";
+              ? "an array of group numbers in [1, 100000000] (1 south, 2 east, 3 north, 4 west "
+                "box edges; 100 + GSHHS id for shorelines) or the names south, east, north, west"
+              : "an array of group numbers in [1, 100000000] (1 + side number of the domain "
+                "polygon)";
       const toml::array* a = n->as_array();
       if (a == nullptr) tu::fail(s, "is " + std::string(tu::type_name(*n)), allowed);
       for (const toml::node& g : *a) {
