@@ -1,7 +1,9 @@
-// qusi mesh SPEC.toml --out ELEMENTS.toml [--report DIR] [--seed N]: generate an element file
-// from a mesh spec (Sect. 5; docs/meshgen.md), print its quality report and, with --report,
-// write mesh-report.json, mesh-plot.json and a picture, mesh.png (scripts/plot_mesh.py, run with
-// Debian's /usr/bin/python3).
+// qusi mesh SPEC.toml --out ELEMENTS.toml [--report DIR] [--seed N] [--max-elements N] [--quiet]:
+// generate an element file from a mesh spec (Sect. 5; docs/meshgen.md), print its quality
+// report and, with --report, write mesh-report.json, mesh-plot.json and a picture, mesh.png
+// (scripts/plot_mesh.py, run with Debian's /usr/bin/python3). Progress lines (one per stage) go
+// to stderr unless --quiet. Requests whose estimated size exceeds --max-elements or the memory
+// available are refused (exit 2) before anything is generated.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -28,6 +30,8 @@ struct MeshOptions {
   std::string report;
   std::string plot_script = meshgen::plot_script_path();
   long long seed = -1;
+  double max_elements = meshgen::kDefaultMaxElements;
+  bool quiet = false;
 };
 
 std::string num(double v, const char* fmt = "%.4g") {
@@ -46,28 +50,50 @@ int run_mesh(const MeshOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   meshgen::MeshSpec spec = meshgen::read_mesh_spec(opt.spec);
   if (opt.seed >= 0) spec.seed = static_cast<std::uint64_t>(opt.seed);
-  const meshgen::MeshResult m = meshgen::generate_mesh(spec);
+  const auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+  meshgen::GenerateOptions gen;
+  gen.max_elements = opt.max_elements;
+  gen.max_memory_bytes = meshgen::available_memory_bytes();
+  const auto progress = [&](const std::string& line) {
+    if (!opt.quiet) {
+      std::cerr << "qusi mesh: " << num(sec(t0, std::chrono::steady_clock::now()), "%6.1f")
+                << " s  " << line << std::endl;
+    }
+  };
+  gen.progress = progress;
+  const meshgen::MeshResult m = meshgen::generate_mesh(spec, gen);
   const auto t1 = std::chrono::steady_clock::now();
+  progress("write: " + opt.out);
   model::write_element_file(opt.out, m.file);
   const auto t2 = std::chrono::steady_clock::now();
+  progress("check: overlaps, coverage, bonds on the sphere");
   const meshgen::QualityReport q = meshgen::assess(m, spec.radius_m);
   const auto t3 = std::chrono::steady_clock::now();
-  const auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
 
   std::cout << "spec                " << opt.spec << " (seed " << spec.seed << ")\n"
             << "projection          " << m.projection << "\n";
   if (!m.domain_note.empty()) std::cout << "domain              " << m.domain_note << "\n";
+  for (const meshgen::ShorelineRepair& r : m.repairs) {
+    std::cout << "repaired            GSHHS polygon " << r.group - meshgen::kShorelineGroupBase
+              << " crosses itself at [" << num(r.at.lon_deg, "%.4f") << ", "
+              << num(r.at.lat_deg, "%.4f") << "] deg: "
+              << (r.twisted ? "twisted loop" : "smaller loop") << " of " << r.removed_points
+              << " points cut out, its " << num(r.removed_area_km2) << " km2 now "
+              << (r.now_water ? "water" : "land") << " (the GSHHG data self-crosses)\n";
+  }
   std::cout << "spacing             " << num(m.min_spacing_m * 1e-3) << " to "
             << num(m.max_spacing_m * 1e-3) << " km\n"
             << "elements            " << q.ice + q.coast << " (ice " << q.ice << ", coast "
-            << q.coast << ")\n"
+            << q.coast << "; estimated " << num(m.estimate.ice_elements, "%.0f") << " ice)\n"
             << "ice area            min " << num(q.ice_area_km2.min) << ", median "
             << num(q.ice_area_km2.median) << ", max " << num(q.ice_area_km2.max) << " km2\n"
             << "aspect ratio        median " << num(q.ice_aspect.median) << ", p95 "
             << num(q.ice_aspect.p95) << ", max " << num(q.ice_aspect.max)
             << " (diameter / width; regular hexagon 1.155)\n"
             << "smallest angle      " << num(q.smallest_angle_deg) << " deg (ice), "
-            << num(q.smallest_coast_angle_deg) << " deg (coast)\n"
+            << (q.coast > 0 ? num(q.smallest_coast_angle_deg) + " deg (coast)"
+                            : std::string("no coast elements"))
+            << "\n"
             << "coverage            region " << num(q.region_area_m2 * 1e-6, "%.8g") << " km2, ice "
             << num(q.ice_area_m2 * 1e-6, "%.8g") << " km2, relative error "
             << num(q.coverage_error, "%.3g") << "\n"
@@ -114,6 +140,12 @@ void register_mesh(CLI::App& app, Commands& commands) {
                   "Directory for mesh-report.json, mesh-plot.json and mesh.png");
   sub->add_option("--seed", opt->seed, "Random seed (overrides [elements] seed), >= 0")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--max-elements", opt->max_elements,
+                  "Refuse requests whose estimated ice element count exceeds this "
+                  "(docs/meshgen.md \"Size limits\")")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("--quiet", opt->quiet, "No progress lines on stderr");
   sub->add_option("--plot-script", opt->plot_script, "Plot script")->capture_default_str();
   sub->footer(kExitCodeHelp);
   sub->callback([&commands, opt] { commands.action = [opt] { return run_mesh(*opt); }; });

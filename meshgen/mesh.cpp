@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
+#include <sstream>
 #include <stdexcept>
 
 #include "core/geom/sphere.hpp"
 #include "core/model/errors.hpp"
+#include "core/model/toml_util.hpp"
 #include "meshgen/gshhg.hpp"
 #include "meshgen/size_function.hpp"
 
@@ -51,6 +54,66 @@ void bad_domain(const MeshSpec& spec, const std::string& what, const std::string
   throw InputError(spec.source + ": [domain]: " + what + "; allowed: " + allowed);
 }
 
+std::string lonlat_text(const LonLatDeg& p) {
+  using model::toml_util::format_number;
+  const auto round = [](double v) { return std::round(v * 1e4) / 1e4; };  // 1e-4 deg: 10 m
+  return "[" + format_number(round(p.lon_deg)) + ", " + format_number(round(p.lat_deg)) + "]";
+}
+
+/// Side `group - 1` of a polygon spec, counted over all its rings: "side k ([lon, lat] to
+/// [lon, lat])" with k numbered within its ring (docs/meshgen.md "Labels").
+std::string spec_side_text(const MeshSpec& spec, int group) {
+  int k = group - 1;
+  for (const auto& ring : spec.rings) {
+    const int n = static_cast<int>(ring.size());
+    if (k < n) {
+      return "side " + std::to_string(k) + " (" + lonlat_text(ring[k]) + " to " +
+             lonlat_text(ring[(k + 1) % n]) + ")";
+    }
+    k -= n;
+  }
+  return "side ?";
+}
+
+/// The first crossing of the region's sides, if any, as a message naming the rings, the sides
+/// as the user wrote them (polygon) or the shorelines (gshhg), and where they cross.
+std::string crossing_fault(const MeshSpec& spec, const PlanarRegion& region,
+                           const Projection& proj,
+                           const std::function<std::string(int)>& ring_name) {
+  const std::vector<SideCrossing> x = side_crossings(region, 1);
+  if (x.empty()) return "";
+  const SideCrossing& c = x.front();
+  LonLatDeg at;
+  proj.inverse_deg(crossing_point(region, c), at.lon_deg, at.lat_deg);
+  const int ga = region.rings[c.ring_a].group[c.side_a];
+  const int gb = region.rings[c.ring_b].group[c.side_b];
+  if (spec.domain == DomainKind::polygon) {
+    if (c.ring_a == c.ring_b) {
+      return ring_name(c.ring_a) + " is self-intersecting: its " + spec_side_text(spec, ga) +
+             " crosses its " + spec_side_text(spec, gb) + " at " + lonlat_text(at);
+    }
+    return ring_name(c.ring_a) + " " + spec_side_text(spec, ga) + " crosses " +
+           ring_name(c.ring_b) + " " + spec_side_text(spec, gb) + " at " + lonlat_text(at);
+  }
+  const auto what = [](int g) {
+    return g >= kShorelineGroupBase
+               ? "the shoreline of GSHHS polygon " + std::to_string(g - kShorelineGroupBase)
+               : std::string("a box edge");
+  };
+  return ring_name(c.ring_a) + " (" + what(ga) + ") crosses " +
+         (c.ring_a == c.ring_b ? std::string("itself") : ring_name(c.ring_b)) + " (" + what(gb) +
+         ") at " + lonlat_text(at) +
+         ": the GSHHG data is not simple there and could not be repaired (the box is not at "
+         "fault)";
+}
+
+std::string count_text(double v) {
+  std::ostringstream o;
+  o.precision(3);
+  o << v;
+  return o.str();
+}
+
 }  // namespace
 
 std::vector<Vec2> element_polygon(const MeshResult& m, std::size_t index) {
@@ -62,6 +125,13 @@ std::vector<Vec2> element_polygon(const MeshResult& m, std::size_t index) {
 }
 
 MeshResult generate_mesh(const MeshSpec& spec) {
+  return generate_mesh(spec, GenerateOptions{});
+}
+
+MeshResult generate_mesh(const MeshSpec& spec, const GenerateOptions& opt) {
+  const auto say = [&](const std::string& line) {
+    if (opt.progress) opt.progress(line);
+  };
   MeshResult res;
   // ---- Fig. 5a: the domain polygon, in lon/lat ----
   std::vector<std::vector<LonLatDeg>> rings;
@@ -92,6 +162,7 @@ MeshResult generate_mesh(const MeshSpec& spec) {
   } else {
     const GshhgBox box{spec.lon_min_deg, spec.lon_max_deg, spec.lat_min_deg, spec.lat_max_deg};
     const std::string file = gshhg_file(spec.gshhg_dir, spec.resolution);
+    say("domain: reading " + file);
     GshhgWater water;
     try {
       water = read_gshhg_water(file, box, spec.min_island_area_km2);
@@ -133,6 +204,12 @@ MeshResult generate_mesh(const MeshSpec& spec) {
     }
     region.rings.push_back(std::move(clean));
   }
+  {
+    std::size_t points = 0;
+    for (const PlanarRing& r : region.rings) points += r.p.size();
+    say("domain: " + std::to_string(region.rings.size()) + " rings, " + std::to_string(points) +
+        " outline points, projection " + res.projection);
+  }
   const auto ring_name = [&](int r) {
     if (spec.domain == DomainKind::gshhg) return "water ring " + std::to_string(r);
     return r == 0 ? std::string("outer ring (outer_lonlat_deg)")
@@ -144,6 +221,26 @@ MeshResult generate_mesh(const MeshSpec& spec) {
       const double a = signed_area(region.rings[r]);
       if ((r == 0) != (a > 0.0)) region.rings[r] = reversed(region.rings[r]);
     }
+  }
+  if (spec.domain == DomainKind::gshhg) {
+    // GSHHG shorelines that cross themselves (the Drygalski Ice Tongue at levels l and i) are
+    // the data's fault, not the user's: cut the loop out and say so in the report.
+    for (const LoopRepair& r : repair_self_crossings(region)) {
+      ShorelineRepair s;
+      proj.inverse_deg(r.at, s.at.lon_deg, s.at.lat_deg);
+      s.group = r.group;
+      s.removed_area_km2 = r.removed_area_m2 * 1e-6;
+      s.removed_points = r.removed_points;
+      s.twisted = r.reversed;
+      s.now_water = r.now_inside;
+      res.repairs.push_back(s);
+    }
+  }
+  if (const std::string f = crossing_fault(spec, region, proj, ring_name); !f.empty()) {
+    bad_domain(spec, f,
+               spec.domain == DomainKind::polygon
+                   ? "closed, simple rings with nonzero area that do not cross each other"
+                   : "another resolution (h, f) or a box that leaves this point out");
   }
   if (const std::string f = region_fault(region, ring_name); !f.empty()) {
     bad_domain(spec, f, "closed, simple rings with nonzero area that do not cross each other");
@@ -187,6 +284,30 @@ MeshResult generate_mesh(const MeshSpec& spec) {
                "a domain larger than the spacing");
   }
 
+  // ---- what it will cost, before anything proportional to it is allocated ----
+  res.estimate = estimate_mesh(region, h);
+  {
+    const MeshEstimate& e = res.estimate;
+    const std::string est = "about " + count_text(e.ice_elements) + " elements (" +
+                            count_text(e.memory_bytes * 1e-9) + " GB at " +
+                            count_text(kMeshBytesPerPoint * 1e-3) + " kB per point, " +
+                            count_text(e.band_points) + " points outside the outline)";
+    const std::string fix =
+        "a coarser spacing_km, a smaller domain or fewer refinements (docs/meshgen.md \"Size "
+        "limits\")";
+    if (e.ice_elements > opt.max_elements) {
+      throw InputError(spec.source + ": [size]: the spacing asks for " + est +
+                       ", above the limit of " + count_text(opt.max_elements) +
+                       " elements (qusi mesh --max-elements); allowed: " + fix);
+    }
+    if (opt.max_memory_bytes > 0.0 && e.memory_bytes > opt.max_memory_bytes) {
+      throw InputError(spec.source + ": [size]: the spacing asks for " + est +
+                       ", more than the " + count_text(opt.max_memory_bytes * 1e-9) +
+                       " GB of memory available (MemAvailable, /proc/meminfo); allowed: " + fix);
+    }
+    say("estimate: " + est);
+  }
+
   // ---- elements (Fig. 5b-c) and the coast (Fig. 5d) ----
   TessellationParams tp;
   tp.perturbation = spec.perturbation;
@@ -194,14 +315,28 @@ MeshResult generate_mesh(const MeshSpec& spec) {
   tp.smoothing_iterations = spec.smoothing_iterations;
   tp.min_area_fraction = spec.min_area_fraction;
   tp.max_aspect_ratio = spec.max_aspect_ratio;
-  res.planar = tessellate(region, h, tp, res.tess);
+  say("tessellate: points, smoothing, Voronoi cells, clipping, merging (about " +
+      count_text(res.estimate.ice_elements) + " elements)");
+  try {
+    res.planar = tessellate(region, h, tp, res.tess);
+  } catch (const std::bad_alloc&) {
+    // Within the limits but more than this machine holds (the estimate is approximate).
+    throw InputError(spec.source + ": [size]: out of memory while generating about " +
+                     count_text(res.estimate.ice_elements) +
+                     " elements; allowed: a coarser spacing_km or a smaller domain "
+                     "(docs/meshgen.md \"Size limits\")");
+  }
   if (res.planar.ice.empty()) {
     bad_domain(spec, "no element fits in the domain", "a domain larger than the spacing");
   }
   CoastParams cp;
   cp.depth_factor = spec.coast_depth_factor;
   cp.open_groups = spec.open_groups;
+  say("coast: " + std::to_string(res.planar.ice.size()) + " ice elements made, " +
+      std::to_string(res.tess.merges) + " merges; coastal elements");
   res.coast = coast_elements(res.planar, h, cp, res.coast_stats);
+  say("sphere: " + std::to_string(res.planar.v.size()) + " vertices of " +
+      std::to_string(res.planar.ice.size() + res.coast.size()) + " elements back on the sphere");
 
   // ---- Fig. 5e: back onto the sphere, each vertex once ----
   std::vector<LonLatDeg> ll(res.planar.v.size());

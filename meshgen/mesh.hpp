@@ -4,17 +4,30 @@
 // element file (docs/element-format.md).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "core/model/element_file.hpp"
 #include "meshgen/coast.hpp"
+#include "meshgen/estimate.hpp"
 #include "meshgen/projection.hpp"
 #include "meshgen/region.hpp"
 #include "meshgen/spec.hpp"
 #include "meshgen/tessellate.hpp"
 
 namespace qusi::meshgen {
+
+/// A self-crossing of a GSHHG shoreline cut out before meshing (docs/meshgen.md "Repaired
+/// shorelines"): the loop between the two crossing sides that does not run the shoreline's way.
+struct ShorelineRepair {
+  model::LonLatDeg at;            ///< where the two sides cross
+  int group = 0;                  ///< the shoreline's group, 100 + GSHHS polygon id
+  double removed_area_km2 = 0.0;  ///< area of the loop removed (plane, equal-area by default)
+  int removed_points = 0;         ///< shoreline points in it
+  bool twisted = false;  ///< the loop wound the other way (its inside neither water nor land)
+  bool now_water = false;  ///< its area is water in the mesh (else land)
+};
 
 struct MeshResult {
   model::ElementFile file;  ///< ice elements first, then coast elements
@@ -26,10 +39,25 @@ struct MeshResult {
   CoastStats coast_stats;
   double min_spacing_m = 0.0, max_spacing_m = 0.0;
   std::string domain_note;  ///< e.g. the GSHHG file used
+  std::vector<ShorelineRepair> repairs;  ///< GSHHG self-crossings cut out
+  MeshEstimate estimate;                 ///< made before the elements (meshgen/estimate.hpp)
+};
+
+/// What generate_mesh may spend, and whom it tells how far it got.
+struct GenerateOptions {
+  /// Refuse (InputError) when the estimated ice element count exceeds this.
+  double max_elements = kDefaultMaxElements;
+  /// Refuse when the estimated memory exceeds this many bytes (0: no memory limit).
+  double max_memory_bytes = 0.0;
+  /// Called at the start of each stage with a line such as "tessellating about 12000
+  /// elements" (empty: silent). The library never prints; qusi mesh prints these on stderr.
+  std::function<void(const std::string&)> progress;
 };
 
 /// Build the elements of a spec. Throws InputError for a bad domain or spec (naming the spec
 /// file and the problem) and std::runtime_error for an internal failure.
+MeshResult generate_mesh(const MeshSpec& spec, const GenerateOptions& options);
+/// The same with the default options (element limit, no memory limit, silent).
 MeshResult generate_mesh(const MeshSpec& spec);
 
 /// Plane polygon of element `index` of a result (ice or coast), counter-clockwise.

@@ -182,7 +182,10 @@ std::string report_json(const MeshResult& m, const QualityReport& q, const std::
   j["ice_area_km2"] = to_json(q.ice_area_km2);
   j["ice_aspect_ratio"] = to_json(q.ice_aspect);
   j["ice_vertices"] = to_json(q.ice_vertices);
-  j["smallest_angle_deg"] = {{"ice", q.smallest_angle_deg}, {"coast", q.smallest_coast_angle_deg}};
+  // No coast elements (every side open): null, not the 180 deg the minimum starts from.
+  j["smallest_angle_deg"] = {{"ice", q.smallest_angle_deg},
+                             {"coast", q.coast > 0 ? nlohmann::json(q.smallest_coast_angle_deg)
+                                                   : nlohmann::json(nullptr)}};
   j["coverage"] = {{"region_area_km2", q.region_area_m2 * 1e-6},
                    {"ice_area_km2", q.ice_area_m2 * 1e-6},
                    {"relative_error", q.coverage_error},
@@ -193,6 +196,20 @@ std::string report_json(const MeshResult& m, const QualityReport& q, const std::
                 {"ice_coast", q.ice_coast_bonds},
                 {"violations", q.bond_violations},
                 {"max_mismatch_m", q.max_bond_mismatch_m}};
+  j["estimate"] = {{"ice_elements", m.estimate.ice_elements},
+                   {"band_points", m.estimate.band_points},
+                   {"memory_bytes", m.estimate.memory_bytes}};
+  nlohmann::json repairs = nlohmann::json::array();
+  for (const ShorelineRepair& r : m.repairs) {
+    repairs.push_back({{"gshhs_id", r.group - kShorelineGroupBase},
+                       {"lon_deg", r.at.lon_deg},
+                       {"lat_deg", r.at.lat_deg},
+                       {"removed_area_km2", r.removed_area_km2},
+                       {"removed_points", r.removed_points},
+                       {"loop", r.twisted ? "twisted" : "lobe"},
+                       {"now", r.now_water ? "water" : "land"}});
+  }
+  j["shoreline_repairs"] = repairs;
   const TessellationStats& t = m.tess;
   j["stages"] = {{"generators", t.generators},
                  {"fixed_points", t.fixed_points},

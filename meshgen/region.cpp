@@ -244,3 +244,113 @@ std::string region_fault(const PlanarRegion& region,
 }
 
 }  // namespace qusi::meshgen
+
+namespace qusi::meshgen {
+
+namespace {
+
+/// Where sides a0-a1 and b0-b1 meet: their crossing or, for touching or collinear sides, an
+/// endpoint of one lying on the other.
+Vec2 meeting_point(const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec2& b1) {
+  const Vec2 r = a1 - a0, s = b1 - b0;
+  const double den = geom::cross(r, s);
+  if (den != 0.0) {
+    const double t = std::clamp(geom::cross(b0 - a0, s) / den, 0.0, 1.0);
+    return a0 + t * r;
+  }
+  // Parallel: the first endpoint lying on the other side (segments_cross found one).
+  const auto on = [](const Vec2& p, const Vec2& q, const Vec2& x) {
+    return std::min(p.x(), q.x()) <= x.x() && x.x() <= std::max(p.x(), q.x()) &&
+           std::min(p.y(), q.y()) <= x.y() && x.y() <= std::max(p.y(), q.y());
+  };
+  if (on(a0, a1, b0)) return b0;
+  if (on(a0, a1, b1)) return b1;
+  if (on(b0, b1, a0)) return a0;
+  return a1;
+}
+
+/// A loop of a ring: the crossing point x, then the ring points from..to (inclusive, cyclic),
+/// without consecutive duplicates. groups: x gets gx (the side leaving it).
+PlanarRing loop_of(const PlanarRing& r, const Vec2& x, int gx, std::size_t from, std::size_t to) {
+  const std::size_t n = r.p.size();
+  PlanarRing out;
+  out.p.push_back(x);
+  out.group.push_back(gx);
+  for (std::size_t k = from;; k = (k + 1) % n) {
+    if (r.p[k] == out.p.back()) {
+      out.group.back() = r.group[k];
+    } else {
+      out.p.push_back(r.p[k]);
+      out.group.push_back(r.group[k]);
+    }
+    if (k == to) break;
+  }
+  while (out.p.size() > 1 && out.p.back() == out.p.front()) {
+    out.p.pop_back();
+    out.group.pop_back();
+  }
+  return out;
+}
+
+}  // namespace
+
+Vec2 crossing_point(const PlanarRegion& region, const SideCrossing& c) {
+  const auto& a = region.rings[c.ring_a].p;
+  const auto& b = region.rings[c.ring_b].p;
+  return meeting_point(a[c.side_a], a[(c.side_a + 1) % a.size()], b[c.side_b],
+                       b[(c.side_b + 1) % b.size()]);
+}
+
+std::vector<LoopRepair> repair_self_crossings(PlanarRegion& region, std::size_t max_repairs) {
+  std::vector<LoopRepair> done;
+  while (done.size() < max_repairs) {
+    const std::vector<SideCrossing> x = side_crossings(region, std::size_t(-1));
+    const auto it = std::find_if(x.begin(), x.end(),
+                                 [](const SideCrossing& c) { return c.ring_a == c.ring_b; });
+    if (it == x.end()) break;
+    PlanarRing& r = region.rings[it->ring_a];
+    const std::size_t n = r.p.size();
+    const std::size_t a = static_cast<std::size_t>(std::min(it->side_a, it->side_b));
+    const std::size_t b = static_cast<std::size_t>(std::max(it->side_a, it->side_b));
+    LoopRepair rep;
+    rep.ring = it->ring_a;
+    rep.group = r.group[a];
+    if (b == a + 1 || (a == 0 && b == n - 1)) {
+      // Adjacent sides folded back onto each other (a spike): remove the tip they share.
+      const std::size_t tip = b == a + 1 ? b : 0;
+      rep.at = r.p[tip];
+      rep.removed_points = 1;
+      r.p.erase(r.p.begin() + static_cast<std::ptrdiff_t>(tip));
+      r.group.erase(r.group.begin() + static_cast<std::ptrdiff_t>(tip));
+      done.push_back(rep);
+      if (r.p.size() < 3) break;
+      continue;
+    }
+    const Vec2 m = meeting_point(r.p[a], r.p[(a + 1) % n], r.p[b], r.p[(b + 1) % n]);
+    // Loop 1: m -> p[a+1] ... p[b] -> m; loop 2: m -> p[b+1] ... p[a] -> m.
+    PlanarRing l1 = loop_of(r, m, r.group[a], (a + 1) % n, b);
+    PlanarRing l2 = loop_of(r, m, r.group[b], (b + 1) % n, a);
+    const double whole = signed_area(r);
+    const double s1 = signed_area(l1), s2 = signed_area(l2);
+    const bool same1 = (s1 > 0.0) == (whole > 0.0) && s1 != 0.0;
+    const bool same2 = (s2 > 0.0) == (whole > 0.0) && s2 != 0.0;
+    // Keep the loop running the ring's way; of two such lobes, the larger.
+    const bool keep1 = same1 && (!same2 || std::abs(s1) >= std::abs(s2));
+    rep.at = m;
+    rep.removed_area_m2 = std::abs(keep1 ? s2 : s1);
+    rep.removed_points = static_cast<int>(keep1 ? (n + a - b) % n : b - a);
+    rep.reversed = !(keep1 ? same2 : same1);
+    PlanarRing& kept = keep1 ? l1 : l2;
+    const PlanarRing& gone = keep1 ? l2 : l1;
+    if (kept.p.size() >= n) break;  // no progress (degenerate overlap): region_fault names it
+    // A point of the removed loop off the crossing: inside the kept loop or not.
+    const bool within = gone.p.size() > 1 && ring_contains(kept, gone.p[1]);
+    rep.now_inside = within == (whole > 0.0);
+    r = std::move(kept);
+    done.push_back(rep);
+    if (r.p.size() < 3) break;  // nothing left to repair: region_fault names it
+  }
+  return done;
+}
+
+}  // namespace qusi::meshgen
