@@ -93,6 +93,32 @@ void dp(const std::vector<Vec2>& p, std::size_t i, std::size_t j,
   }
 }
 
+/// Smallest turning angle kept at a simplified ring's vertices (radians), the same as every
+/// element's (kMinTurn_rad, meshgen/tessellate.hpp). Group changes are kept by Douglas-Peucker
+/// however straight the ring is there: where a GSHHG shoreline dips into the box by less than
+/// the tolerance, DP leaves its entry and exit as two vertices on the box edge, and the elements
+/// along that edge get turns of ~1e-6 in the plane and 0 on the sphere (a meridian is a great
+/// circle), which the element file refuses. Such a vertex moves the outline by at most its
+/// shorter side x 1e-3 when removed; the side then keeps the group of the side before it.
+constexpr double kMinRingTurn_rad = 2e-3;
+
+void drop_straight_vertices(PlanarRing& r) {
+  bool changed = true;
+  while (changed && r.p.size() > 3) {
+    changed = false;
+    for (std::size_t k = 0; k < r.p.size() && r.p.size() > 3; ++k) {
+      const std::size_t n = r.p.size();
+      const Vec2 a = r.p[k] - r.p[(k + n - 1) % n], b = r.p[(k + 1) % n] - r.p[k];
+      const double turn = std::atan2(std::abs(geom::cross(a, b)), a.dot(b));
+      if (turn < kMinRingTurn_rad) {
+        r.p.erase(r.p.begin() + static_cast<std::ptrdiff_t>(k));
+        r.group.erase(r.group.begin() + static_cast<std::ptrdiff_t>(k));
+        changed = true;
+      }
+    }
+  }
+}
+
 PlanarRing simplify_ring(const PlanarRing& r, const std::function<double(const Vec2&)>& tol,
                          double scale) {
   const std::size_t n = r.p.size();
@@ -130,6 +156,7 @@ PlanarRing simplify_ring(const PlanarRing& r, const std::function<double(const V
   }
   // A side keeps the group of the side leaving its first point: DP keeps group changes, so each
   // merged side lies within one group.
+  drop_straight_vertices(out);
   return out;
 }
 

@@ -59,22 +59,23 @@ namespace qusi::meshgen {
 
 /// One loop cut out of a ring at a self-crossing by repair_self_crossings.
 struct LoopRepair {
-  int ring = -1;             ///< ring index in the region
-  int group = 0;             ///< group of the first of the two crossing sides
-  Vec2 at;                   ///< the crossing point (plane)
+  int ring = -1;                 ///< ring index in the region
+  int group = 0;                 ///< group of the first of the two crossing sides
+  Vec2 at;                       ///< the crossing point (plane)
   double removed_area_m2 = 0.0;  ///< |signed area| of the loop removed
-  int removed_points = 0;    ///< ring points in that loop
-  bool reversed = false;     ///< the loop ran the opposite way (a twist), not a second lobe
-  bool now_inside = false;   ///< the loop's inside now belongs to the region (it lies inside
-                             ///< the kept loop of an outer ring, or outside that of a hole)
+  int removed_points = 0;        ///< ring points in that loop
+  bool reversed = false;         ///< the loop ran the opposite way (a twist), not a second lobe
+  bool now_inside = false;       ///< the loop's inside now belongs to the region (it lies inside
+                                 ///< the kept loop of an outer ring, or outside that of a hole)
 };
 
 /// Makes every ring simple by cutting it at each of its self-crossings into its two loops and
 /// keeping the loop that runs the way the whole ring does (the ice, or water, side on its left);
 /// the other loop is removed. A twisted loop (winding the opposite way, its inside neither ice
 /// nor land) is always the one removed; where both loops run the same way (two lobes touching,
-/// or a loop counted twice inside the other) the smaller one is removed. Crossings between different rings are left alone. Repairs at
-/// most max_repairs crossings; returns what was removed, in the order it was done.
+/// or a loop counted twice inside the other) the smaller one is removed. Crossings between
+/// different rings are left alone. Repairs at most max_repairs crossings; returns what was removed,
+/// in the order it was done.
 std::vector<LoopRepair> repair_self_crossings(PlanarRegion& region, std::size_t max_repairs = 256);
 
 /// A point where the two sides of a crossing meet (their crossing, or for touching or collinear
