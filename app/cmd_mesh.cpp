@@ -76,10 +76,11 @@ int run_mesh(const MeshOptions& opt) {
   for (const meshgen::ShorelineRepair& r : m.repairs) {
     std::cout << "repaired            GSHHS polygon " << r.group - meshgen::kShorelineGroupBase
               << " crosses itself at [" << num(r.at.lon_deg, "%.4f") << ", "
-              << num(r.at.lat_deg, "%.4f") << "] deg: "
-              << (r.twisted ? "twisted loop" : "smaller loop") << " of " << r.removed_points
-              << " points cut out, its " << num(r.removed_area_km2) << " km2 now "
-              << (r.now_water ? "water" : "land") << " (the GSHHG data self-crosses)\n";
+              << num(r.at.lat_deg, "%.4f")
+              << "] deg: " << (r.twisted ? "twisted loop" : "smaller loop") << " of "
+              << r.removed_points << " points cut out, its " << num(r.removed_area_km2)
+              << " km2 now " << (r.now_water ? "water" : "land")
+              << " (the GSHHG data self-crosses)\n";
   }
   std::cout << "spacing             " << num(m.min_spacing_m * 1e-3) << " to "
             << num(m.max_spacing_m * 1e-3) << " km\n"

@@ -68,8 +68,8 @@ MeshEstimate estimate_mesh(const PlanarRegion& region, const SizeFunction& h) {
       for (long i = i0; i <= i1; ++i) {
         const double y = lo.y() + (static_cast<double>(i) + 0.5) * dys;
         if (y < y0 || y >= y1) continue;
-        xs[static_cast<std::size_t>(i)].push_back(a.x() + (y - a.y()) / (b.y() - a.y()) *
-                                                              (b.x() - a.x()));
+        xs[static_cast<std::size_t>(i)].push_back(a.x() +
+                                                  (y - a.y()) / (b.y() - a.y()) * (b.x() - a.x()));
       }
     }
   }

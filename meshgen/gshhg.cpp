@@ -399,8 +399,8 @@ void collapse_poles(LonLatRing& ring, const GshhgBox& box) {
   for (std::size_t j = 0; j < n; ++j) {
     const std::size_t k = (start + j) % n;
     const int p = pole(ring.points[k]);
-    const bool same_run = p != 0 && !out.points.empty() &&
-                          pole(out.points.back()) == p && out.points.back().lat_deg == 90.0 * p;
+    const bool same_run = p != 0 && !out.points.empty() && pole(out.points.back()) == p &&
+                          out.points.back().lat_deg == 90.0 * p;
     if (same_run) {
       out.group.back() = ring.group[k];
       continue;

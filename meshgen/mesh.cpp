@@ -77,8 +77,7 @@ std::string spec_side_text(const MeshSpec& spec, int group) {
 
 /// The first crossing of the region's sides, if any, as a message naming the rings, the sides
 /// as the user wrote them (polygon) or the shorelines (gshhg), and where they cross.
-std::string crossing_fault(const MeshSpec& spec, const PlanarRegion& region,
-                           const Projection& proj,
+std::string crossing_fault(const MeshSpec& spec, const PlanarRegion& region, const Projection& proj,
                            const std::function<std::string(int)>& ring_name) {
   const std::vector<SideCrossing> x = side_crossings(region, 1);
   if (x.empty()) return "";
@@ -301,8 +300,8 @@ MeshResult generate_mesh(const MeshSpec& spec, const GenerateOptions& opt) {
                        " elements (qusi mesh --max-elements); allowed: " + fix);
     }
     if (opt.max_memory_bytes > 0.0 && e.memory_bytes > opt.max_memory_bytes) {
-      throw InputError(spec.source + ": [size]: the spacing asks for " + est +
-                       ", more than the " + count_text(opt.max_memory_bytes * 1e-9) +
+      throw InputError(spec.source + ": [size]: the spacing asks for " + est + ", more than the " +
+                       count_text(opt.max_memory_bytes * 1e-9) +
                        " GB of memory available (MemAvailable, /proc/meminfo); allowed: " + fix);
     }
     say("estimate: " + est);

@@ -25,7 +25,7 @@ struct ShorelineRepair {
   int group = 0;                  ///< the shoreline's group, 100 + GSHHS polygon id
   double removed_area_km2 = 0.0;  ///< area of the loop removed (plane, equal-area by default)
   int removed_points = 0;         ///< shoreline points in it
-  bool twisted = false;  ///< the loop wound the other way (its inside neither water nor land)
+  bool twisted = false;    ///< the loop wound the other way (its inside neither water nor land)
   bool now_water = false;  ///< its area is water in the mesh (else land)
 };
 
@@ -38,7 +38,7 @@ struct MeshResult {
   TessellationStats tess;
   CoastStats coast_stats;
   double min_spacing_m = 0.0, max_spacing_m = 0.0;
-  std::string domain_note;  ///< e.g. the GSHHG file used
+  std::string domain_note;               ///< e.g. the GSHHG file used
   std::vector<ShorelineRepair> repairs;  ///< GSHHG self-crossings cut out
   MeshEstimate estimate;                 ///< made before the elements (meshgen/estimate.hpp)
 };

@@ -142,8 +142,7 @@ void check_box(MeshSpec& spec, const toml::table& dom, const Reader& rd) {
   }
   if (spec.lat_max_deg - spec.lat_min_deg < kMinBoxSide_deg) {
     tu::fail(lat_site,
-             "gives a box " + tu::format_number(spec.lat_max_deg - spec.lat_min_deg) +
-                 " deg high",
+             "gives a box " + tu::format_number(spec.lat_max_deg - spec.lat_min_deg) + " deg high",
              lat_allowed);
   }
   // A box whose lon_max is below lon_min crosses the antimeridian eastwards.
@@ -272,8 +271,8 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
 
   // [size]
   const toml::table& size = *rd.table(root, "size", kSizeKeys, true);
-  spec.spacing_m = 1e3 * rd.number(size, "[size]", "spacing_km", kMinSpacing_km, kMaxSpacing_km,
-                                   true, 0.0);
+  spec.spacing_m =
+      1e3 * rd.number(size, "[size]", "spacing_km", kMinSpacing_km, kMaxSpacing_km, true, 0.0);
   if (const toml::node* rf = size.get("refine")) {
     const toml::array* a = rf->as_array();
     if (a == nullptr || !a->is_array_of_tables()) {
@@ -303,8 +302,8 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
       } else {
         r.where = rd.ring(*w, ws);
       }
-      r.spacing_m = 1e3 * rd.number(t, tname, "spacing_km", kMinSpacing_km, kMaxSpacing_km, true,
-                                    0.0);
+      r.spacing_m =
+          1e3 * rd.number(t, tname, "spacing_km", kMinSpacing_km, kMaxSpacing_km, true, 0.0);
       r.growth = rd.number(t, tname, "growth", 0.01, 2.0, false, 0.2);
       spec.refine.push_back(std::move(r));
     }
