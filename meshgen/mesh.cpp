@@ -5,6 +5,7 @@
 #include <new>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "core/geom/sphere.hpp"
 #include "core/model/errors.hpp"
@@ -84,8 +85,9 @@ std::string crossing_fault(const MeshSpec& spec, const PlanarRegion& region, con
   const SideCrossing& c = x.front();
   LonLatDeg at;
   proj.inverse_deg(crossing_point(region, c), at.lon_deg, at.lat_deg);
-  const int ga = region.rings[c.ring_a].group[c.side_a];
-  const int gb = region.rings[c.ring_b].group[c.side_b];
+  int ga = region.rings[c.ring_a].group[c.side_a];
+  int gb = region.rings[c.ring_b].group[c.side_b];
+  if (c.ring_a == c.ring_b && ga > gb) std::swap(ga, gb);  // the spec's order, not the plane's
   if (spec.domain == DomainKind::polygon) {
     if (c.ring_a == c.ring_b) {
       return ring_name(c.ring_a) + " is self-intersecting: its " + spec_side_text(spec, ga) +
