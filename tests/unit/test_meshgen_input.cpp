@@ -313,7 +313,8 @@ std::string spec_with(const std::string& table, const std::string& key, const st
                   {"density_kg_m3", "900.0"},
                   {"youngs_modulus_Pa", "1e9"},
                   {"shear_modulus_Pa", "4e8"}}},
-                {"[sphere]", {{"radius_m", "6.371e6"}}}};
+                {"[sphere]", {{"radius_m", "6.371e6"}}},
+                {"[quality]", {{"min_dt_ratio", "0.5"}}}};
   std::string out = "format = \"qusi-mesh-spec\"\nversion = 1\n";
   bool found = false;
   for (const auto& [t, keys] : tables) {
@@ -469,13 +470,18 @@ open = [1, 2, 3, 4]
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("about 1.12e+08 elements"), std::string::npos) << r.err;
   // The 90 N box: a mesh, with progress lines on stderr.
-  r = testing::run_qusi(write("pole.toml", gshhg_box(-20.0, 20.0, 85.0, 90.0, 'l', 25.0)));
+  // The time-step target ([quality] min_dt_ratio, default 0.5) is not under test here: it is
+  // set to 0 so that these check the domain alone.
+  const std::string no_dt_target = "[quality]\nmin_dt_ratio = 0.0\n";
+  r = testing::run_qusi(
+      write("pole.toml", gshhg_box(-20.0, 20.0, 85.0, 90.0, 'l', 25.0, no_dt_target)));
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("qusi mesh: "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("estimate: about"), std::string::npos) << r.err;
   // The Ross Sea box: a mesh, and the repair in the text report.
-  r = testing::run_qusi(write("ross.toml", gshhg_box(160.0, -150.0, -80.0, -72.0, 'i', 30.0)) +
-                        " --quiet");
+  r = testing::run_qusi(
+      write("ross.toml", gshhg_box(160.0, -150.0, -80.0, -72.0, 'i', 30.0, no_dt_target)) +
+      " --quiet");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("repaired            GSHHS polygon 4 crosses itself at [162.8"),
             std::string::npos)
