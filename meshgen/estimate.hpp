@@ -34,8 +34,9 @@ struct MeshEstimate {
 /// Adaptive midpoint quadrature: a 64 x 64 grid over the region's bounding box, the inside
 /// fraction of each cell from 8 scanlines per row (even-odd rule), and each cell split into
 /// quarters while h varies by more than 30 % over its corners and centre (at most 24 levels and
-/// 400,000 evaluations of h in all). Within a factor of about 1.5 of the generated count for
-/// graded spacings, closer for uniform ones; never allocates in proportion to the count.
+/// 400,000 evaluations of h in all). Within 15 % of the generated count for domains many
+/// spacings across, a factor of about 2 for steep grading or domains a few spacings across
+/// (clipped cells at the outline); never allocates in proportion to the count.
 MeshEstimate estimate_mesh(const PlanarRegion& region, const SizeFunction& h);
 
 /// MemAvailable of /proc/meminfo in bytes, or 0 when it cannot be read (no limit then).
