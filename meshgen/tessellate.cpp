@@ -1059,7 +1059,7 @@ PlanarMesh tessellate(const PlanarRegion& region, const SizeFunction& h,
     const auto pos = positions(b.v, E[e]);
     return area_fraction(pos) < params.min_area_fraction ||
            aspect_ratio(pos) > params.max_aspect_ratio || !convex_ok(pos, kMinTurn_rad) ||
-           dt_ratio(mesh, b.v, e, h, params.material, hex_ref, open_groups, region, b.place) <
+           dt_ratio(mesh, b.v, e, h, params.material, hex_ref, open_groups, out.region, b.place) <
                params.min_dt_ratio;
   };
   // Shape score of a re-split part: its area fraction (capped at 1: bigger is not better) over
@@ -1220,7 +1220,7 @@ PlanarMesh tessellate(const PlanarRegion& region, const SizeFunction& h,
         const int u = E[e][k], w = E[e][(k + 1) % E[e].size()];
         if (shared[k] || b.place[u].ring < 0 || b.place[w].ring < 0) continue;
         on_boundary = true;
-        const int g = region.rings[b.place[u].ring].group[b.place[u].side];
+        const int g = out.region.rings[b.place[u].ring].group[b.place[u].side];
         if (!std::binary_search(open.begin(), open.end(), g) && coast_group < 0) coast_group = g;
       }
       if (!on_boundary) {
@@ -1229,7 +1229,7 @@ PlanarMesh tessellate(const PlanarRegion& region, const SizeFunction& h,
         int on_coast = 0;
         for (int x : E[e]) {
           if (b.place[x].ring < 0) continue;
-          const int g = region.rings[b.place[x].ring].group[b.place[x].side];
+          const int g = out.region.rings[b.place[x].ring].group[b.place[x].side];
           if (std::binary_search(open.begin(), open.end(), g)) continue;
           ++on_coast;
           if (coast_group < 0) coast_group = g;

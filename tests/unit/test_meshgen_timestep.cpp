@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "cases/lattice.hpp"
 #include "core/model/world.hpp"
@@ -88,6 +89,19 @@ TEST(MeshgenTimestep, ShippedSpecsInOtherSettingsMeetTheirTarget) {
     EXPECT_EQ(q.overlaps, 0) << name;
     EXPECT_LT(q.coverage_error, 1e-9) << name;
     EXPECT_EQ(q.bonds, q.shared_sides) << name;
+    // Landfast and coast elements carry the group of a side of the region (they once read the
+    // ring table before dropped rings were taken out of it: garbage groups, a different file
+    // each run).
+    std::set<int> groups;
+    for (const auto& r : m.planar.region.rings) groups.insert(r.group.begin(), r.group.end());
+    for (const auto& r : m.file.records) {
+      if (r.kind == model::ElementKind::coast) {
+        EXPECT_TRUE(groups.count(r.group)) << r.group;
+      }
+    }
+    EXPECT_EQ(model::format_element_file(generate_mesh(spec).file),
+              model::format_element_file(m.file))
+        << name << ": the same spec gave another file";
   }
 }
 
