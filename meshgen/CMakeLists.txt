@@ -10,6 +10,7 @@ find_package(CGAL REQUIRED)
 qusi_library(qusi_meshgen
   SOURCES spec.cpp cut.cpp gshhg.cpp projection.cpp region.cpp segment_tree.cpp size_function.cpp
           delaunay.cpp tessellate.cpp timestep.cpp coast.cpp landfast.cpp mesh.cpp quality.cpp
+          estimate.cpp
   DEPS qusi_core
   PRIVATE_DEPS tomlplusplus::tomlplusplus PROJ::proj CGAL::CGAL nlohmann_json::nlohmann_json
                Boost::headers)
