@@ -502,6 +502,26 @@ MeshResult generate_mesh(const MeshSpec& spec, const GenerateOptions& opt) {
   try {
     model::validate_element_file(res.file);
   } catch (const InputError& e) {
+    // Inverting the projection changes an element's turning angles by about its size times its
+    // distance from the projection centre over R²; the plane elements keep 2e-3 rad
+    // (kMinTurn_rad). Where that change can reach half of it, an element that is not convex on
+    // the sphere is the domain's size, not a bug.
+    double reach_m = 0.0;
+    for (const Vec2& p : res.planar.v) reach_m = std::max(reach_m, p.norm());
+    const double change = res.max_spacing_m * reach_m / (spec.radius_m * spec.radius_m);
+    const std::string what = e.what();
+    if (change > 0.5 * kMinTurn_rad && what.find("non-convex") != std::string::npos) {
+      bad_domain(spec,
+                 "the domain reaches " + std::to_string(static_cast<long>(reach_m / 1e3)) +
+                     " km from the projection's centre, too far for one plane at a spacing of " +
+                     std::to_string(static_cast<long>(res.max_spacing_m / 1e3)) +
+                     " km: inverting the projection leaves an element that is not convex on "
+                     "the sphere (" +
+                     what.substr(0, what.find("; allowed")) + ")",
+                 "a domain whose spacing x reach / R^2 is below 1e-3 (here " +
+                     model::toml_util::format_number(change) +
+                     "): a smaller domain, or a finer far-field spacing");
+    }
     throw std::runtime_error(std::string("qusi mesh: a generated element is invalid: ") + e.what());
   }
   return res;

@@ -195,6 +195,19 @@ TEST(MeshgenInput, BoxesReachingEitherPoleMeshWithThePoleAsOneVertex) {
 
 // ---- size limits and the estimate ----
 
+// A box from the equator to the pole at 200 km: 5,800 km from the projection's centre, where
+// inverting the projection changes turning angles by 0.03 rad, far above the 2e-3 rad every
+// plane element keeps. It used to exit 1 ("a generated element is invalid"); it is the domain's
+// size, and the message says so and what would do.
+TEST(MeshgenInput, ABoxTooLargeForOnePlaneIsRefusedAsSuch) {
+  const std::string m = message_of(gshhg_box(-30.0, -20.0, 0.0, 90.0, 'c', 200.0,
+                                             "[boundary]\nopen = [\"south\", \"east\", "
+                                             "\"north\", \"west\"]\n"));
+  EXPECT_NE(m.find("too far for one plane"), std::string::npos) << m;
+  EXPECT_NE(m.find("[domain]"), std::string::npos) << m;
+  EXPECT_NE(m.find("a smaller domain"), std::string::npos) << m;
+}
+
 std::string square(double spacing_km, double side_deg = 2.6) {
   // About 98 x 100 km at 70 N for the default side (2.6 deg of longitude, 0.9 of latitude).
   std::ostringstream s;
