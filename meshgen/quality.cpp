@@ -202,19 +202,41 @@ QualityReport assess(const MeshResult& m, double radius_m) {
   ws.bondable = model::bond_flags(m.file);
   ws.params.planet.radius_m = radius_m;
   const model::World world(std::move(ws));
-  const std::vector<double> w2 = world.element_stiffness_rate2();
+  // Per contact: its 1/ω over regular hexagons at the finer of its ice elements' spacings (a
+  // contact between a fine and a coarse element is the fine one's to keep: in a mesh graded
+  // from one spacing to another, that is the limit it has). An ice element's ratio is the
+  // smallest over the contacts it is the finer ice element of; the clean-up's own rates bound
+  // exactly this (meshgen/timestep.hpp).
   const HexagonReference hex_ref(m.file.defaults, radius_m);
+  std::vector<double> element_ratio(n, std::numeric_limits<double>::infinity());
+  std::vector<double> element_w2(n, 0.0);
+  const auto add = [&](int i, int j, double k) {
+    const bool fi = world.motion(i) == model::Motion::free;
+    const bool fj = world.motion(j) == model::Motion::free;
+    const double rate2 = model::contact_rate2(k, world.body(i), fi, world.body(j), fj);
+    if (!(rate2 > 0.0)) return;
+    const bool ice_i = elements[i].kind == model::ElementKind::ice;
+    const bool ice_j = elements[j].kind == model::ElementKind::ice;
+    if (!ice_i && !ice_j) return;
+    const int e = !ice_j || (ice_i && m.spacing_m[i] <= m.spacing_m[j]) ? i : j;
+    const double r = 1.0 / std::sqrt(rate2) / hex_ref.dt_s(m.spacing_m[e]);
+    element_ratio[e] = std::min(element_ratio[e], r);
+    element_w2[e] = std::max(element_w2[e], rate2);
+  };
+  for (const auto& b : world.bonds()) add(b.i, b.j, model::bond_rate_stiffness_N_m(b.spec));
+  for (const auto& c : world.collisions()) {
+    add(c.i, c.j, model::collision_rate_stiffness_N_m(c.spec));
+  }
   std::vector<double> ratios;
   double w2_max = 0.0;
   double worst = std::numeric_limits<double>::infinity();
   for (std::size_t e = 0; e < n; ++e) {
-    if (elements[e].kind != model::ElementKind::ice || !(w2[e] > 0.0)) continue;
-    const double hex = hex_ref.dt_s(m.spacing_m[e]);
-    const double r = 1.0 / std::sqrt(w2[e]) / hex;
+    if (!std::isfinite(element_ratio[e])) continue;
+    const double r = element_ratio[e];
     ratios.push_back(r);
-    if (w2[e] > w2_max) {
-      w2_max = w2[e];
-      q.limit_element_dt_s = hex;
+    if (element_w2[e] > w2_max) {
+      w2_max = element_w2[e];
+      q.limit_element_dt_s = hex_ref.dt_s(m.spacing_m[e]);
     }
     if (r < worst) {
       worst = r;

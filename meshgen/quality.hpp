@@ -44,7 +44,8 @@ struct QualityReport {
   /// The time step (meshgen/timestep.hpp), from model::World on the sphere exactly as `qusi run`
   /// computes its limit: 1/ω_max over every bond and contact.
   double dt_limit_s = 0.0;
-  /// Per ice element: 1/ω of its stiffest contact over hexagon_dt_s at its local spacing.
+  /// Per ice element: the smallest, over the contacts it is the finer ice element of, of the
+  /// contact's 1/ω over the regular-hexagon limit at its spacing.
   Distribution dt_ratio;
   int worst_dt_element = -1;  ///< index in the element file of the smallest ratio
   LonLatDeg worst_dt_at;      ///< its first vertex
