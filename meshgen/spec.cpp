@@ -447,8 +447,8 @@ MeshSpec parse_mesh_spec(std::string_view text, std::string_view source_name) {
 
   if (const toml::table* ct = rd.table(size, "coast", kSizeCoastKeys, false, "size.coast")) {
     spec.coast_refine.enabled = true;
-    spec.coast_refine.spacing_m =
-        1e3 * rd.number(*ct, "[size.coast]", "spacing_km", kMinSpacing_km, kMaxSpacing_km, true, 0.0);
+    spec.coast_refine.spacing_m = 1e3 * rd.number(*ct, "[size.coast]", "spacing_km", kMinSpacing_km,
+                                                  kMaxSpacing_km, true, 0.0);
     spec.coast_refine.growth = rd.number(*ct, "[size.coast]", "growth", 0.01, 2.0, false, 0.2);
   }
   if (const toml::table* it = rd.table(size, "islands", kSizeIslandKeys, false, "size.islands")) {

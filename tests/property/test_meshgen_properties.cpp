@@ -16,8 +16,8 @@
 #include "core/model/world.hpp"
 #include "meshgen/mesh.hpp"
 #include "meshgen/quality.hpp"
-#include "meshgen/timestep.hpp"
 #include "meshgen/spec.hpp"
+#include "meshgen/timestep.hpp"
 
 namespace qusi::meshgen {
 namespace {
@@ -138,10 +138,10 @@ RC_GTEST_PROP(MeshgenProperties, OwnRateBoundsWhatWorldFindsForTwoElements, ()) 
   const std::size_t k = *rc::gen::inRange<std::size_t>(0, a.size());
   const Vec2 p = a[k], q = a[(k + 1) % a.size()];
   const Vec2 t = (q - p).normalized();
-  const Vec2 nrm(t.y(), -t.x());  // outward of A across side k
+  const Vec2 nrm(t.y(), -t.x());                           // outward of A across side k
   const double stretch = 0.05 * *rc::gen::inRange(2, 60);  // 0.1 to 3
   const double shear = 0.05 * *rc::gen::inRange(-20, 21);  // -1 to 1
-  std::vector<Vec2> b{q, p};  // B's side 0 is A's side k reversed
+  std::vector<Vec2> b{q, p};                               // B's side 0 is A's side k reversed
   for (std::size_t m = 2; m < a.size(); ++m) {
     const Vec2 r = a[(k + m) % a.size()] - p;
     const double along = r.dot(t), off = -r.dot(nrm);  // off > 0 inside A
@@ -153,8 +153,8 @@ RC_GTEST_PROP(MeshgenProperties, OwnRateBoundsWhatWorldFindsForTwoElements, ()) 
   const auto on_sphere = [&](const std::vector<Vec2>& poly) {
     std::vector<geom::Vec3> u;
     for (const Vec2& x : poly) {
-      u.push_back(geom::Vec3(1.0, x.x() / geom::kEarthRadius_m, x.y() / geom::kEarthRadius_m)
-                      .normalized());
+      u.push_back(
+          geom::Vec3(1.0, x.x() / geom::kEarthRadius_m, x.y() / geom::kEarthRadius_m).normalized());
     }
     return model::make_element(u, geom::kEarthRadius_m, model::ElementKind::ice, 0, mat);
   };
