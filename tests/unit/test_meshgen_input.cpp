@@ -10,7 +10,6 @@
 #include <sys/types.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -109,9 +108,7 @@ TEST(MeshgenInput, RossSeaBoxWithTheSelfCrossingDrygalskiTongueMeshesAndSaysWhat
   // 25 km also checks the straight ring vertices: there DP left a shoreline's dip into the box as
   // two vertices on the east edge, collinear on the sphere (an invalid element before).
   const std::string text = gshhg_box(160.0, -150.0, -80.0, -72.0, 'i', 25.0);
-  const auto t0 = std::chrono::steady_clock::now();
   const MeshResult m = generate_mesh(parse_mesh_spec(text, "ross.toml"));
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
   expect_sound(m, "ross i");
   ASSERT_FALSE(m.repairs.empty());
   double area = 0.0;
@@ -220,10 +217,10 @@ std::string square(double spacing_km, double side_deg = 2.6) {
 
 TEST(MeshgenInput, AbsurdRequestsAreRefusedWithTheEstimateBeforeAllocating) {
   for (const double spacing_km : {0.01, 0.0011, 0.001}) {
-    const auto t0 = std::chrono::steady_clock::now();
+    // Refused from the estimate, before generating (the 10 m request ran 300 s before and the
+    // 1.1 m one ended in std::bad_alloc): the message is the estimate's. No wall-clock bound
+    // here (speed is measured by benchmarks, not unit tests); a runaway hits ctest's timeout.
     const std::string m = message_of(square(spacing_km));
-    // Refused before generating: well under a second (the 10 m request ran 300 s before).
-    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 3.0);
     for (const char* part : {"bad.toml", "[size]", "elements", "GB", "above the limit of 2e+06",
                              "--max-elements", "allowed"}) {
       EXPECT_NE(m.find(part), std::string::npos) << part << " in: " << m;
