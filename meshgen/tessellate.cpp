@@ -544,9 +544,9 @@ class Mesh {
     double aspect = 0.0;
   };
 
-  /// The union of e and q across e's side k, with degree-2 interior bends straightened.
-  bool plan_merge(int e, int k, int q, Plan& plan) {
-    if (fixed_[e] || fixed_[q]) return false;
+  /// The outline of the union of e and q across e's side k (u -> w): P from w round to u, then
+  /// Q's vertices between u and w.
+  std::vector<int> union_outline(int e, int k, int q) const {
     const auto& P = E_[e];
     const auto& Q = E_[q];
     const int u = P[k], w = P[(k + 1) % P.size()];
@@ -555,6 +555,15 @@ class Mesh {
     std::vector<int> U;
     for (std::size_t m = 0; m < P.size(); ++m) U.push_back(P[(k + 1 + m) % P.size()]);
     for (std::size_t m = 2; m < Q.size(); ++m) U.push_back(Q[(j + m) % Q.size()]);
+    return U;
+  }
+
+  /// The union of e and q across e's side k, with degree-2 interior bends straightened.
+  bool plan_merge(int e, int k, int q, Plan& plan) {
+    if (fixed_[e] || fixed_[q]) return false;
+    const auto& P = E_[e];
+    const int u = P[k], w = P[(k + 1) % P.size()];
+    std::vector<int> U = union_outline(e, k, q);
     plan = Plan{};
     plan.q = q;
     for (int x : {u, w}) {
@@ -610,13 +619,8 @@ class Mesh {
                     std::vector<int>& B, double& best) {
     if (fixed_[e] || fixed_[q]) return false;
     const auto& P = E_[e];
-    const auto& Q = E_[q];
     const int u = P[k], w = P[(k + 1) % P.size()];
-    std::size_t j = 0;
-    while (!(Q[j] == w && Q[(j + 1) % Q.size()] == u)) ++j;
-    std::vector<int> U;  // the union's outline: P from w round to u, then Q's vertices between
-    for (std::size_t m = 0; m < P.size(); ++m) U.push_back(P[(k + 1 + m) % P.size()]);
-    for (std::size_t m = 2; m < Q.size(); ++m) U.push_back(Q[(j + m) % Q.size()]);
+    const std::vector<int> U = union_outline(e, k, q);
     const std::size_t n = U.size();
     bool found = false;
     for (std::size_t a = 0; a < n; ++a) {
