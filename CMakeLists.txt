@@ -23,6 +23,13 @@ include(cmake/QusiVersion.cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(tomlplusplus 3 REQUIRED)
+# Threads of one run (core/model/parallel.hpp): OpenMP, which g++ brings (libgomp). The fuzz
+# harnesses run on one thread, so there it is optional (clang needs libomp-dev for it).
+if(QUSI_BUILD_FUZZ)
+  find_package(OpenMP COMPONENTS CXX)
+else()
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+endif()
 if(NOT QUSI_BUILD_FUZZ)
   find_package(Boost 1.74 REQUIRED)
   find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode nvecserial sunmatrixdense sunlinsoldense

@@ -1,6 +1,6 @@
 // qusi run CASE.toml [--integrator NAME] [--dt S] [--t-end S] [--out FILE.h5] [--overwrite]
 //                    [--force-dt] [--restart FILE.h5 [--frame K]] [--check-contacts]
-//                    [--strict] [--budget-tolerance F] [--quiet]
+//                    [--strict] [--budget-tolerance F] [--threads N] [--quiet]
 #include <unistd.h>
 
 #include <cmath>
@@ -15,6 +15,7 @@
 #include "app/runner.hpp"
 #include "cases/case_library.hpp"
 #include "core/model/errors.hpp"
+#include "core/model/parallel.hpp"
 
 namespace qusi::app {
 
@@ -28,6 +29,7 @@ void register_run(CLI::App& app, Commands& commands) {
     double dt = 0.0, t_end = 0.0;
     long long frame = -1;
     double budget_tolerance = 0.0;
+    int threads = 0;
     bool overwrite = false, force_dt = false, quiet = false, check_contacts = false;
     bool strict = false;
   };
@@ -56,9 +58,14 @@ void register_run(CLI::App& app, Commands& commands) {
                   "Largest |budget residual| as a fraction of the largest budget term "
                   "(overrides checks.budget_tolerance, default 0.01)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", args->threads,
+                  "Threads of the run (default: every core, or OMP_NUM_THREADS); results are "
+                  "bitwise the same for any count")
+      ->check(CLI::Range(1, 1024));
   cmd->add_flag("--quiet", args->quiet, "No progress bar or summary");
   cmd->callback([args, &commands] {
     commands.action = [args] {
+      if (args->threads > 0) model::set_thread_count(args->threads);
       // A path to a case file, or the name of a case shipped with the program (qusi list cases).
       const bool is_file = std::filesystem::exists(args->case_file);
       std::optional<cases::CaseConfig> shipped;
@@ -87,7 +94,7 @@ void register_run(CLI::App& app, Commands& commands) {
         std::cout << "case " << config.name << ": " << s.steps << " steps to t = " << s.t_end_s
                   << " s with " << s.integrator << " in " << std::setprecision(3) << s.wall_s
                   << " s (" << (s.wall_s > 0 ? static_cast<double>(s.steps) / s.wall_s : 0.0)
-                  << " steps/s)\n"
+                  << " steps/s, " << model::thread_count() << " threads)\n"
                   << "  output " << s.output.string() << " (" << s.frames << " frames); bonds "
                   << s.bonds_initial << " -> " << s.bonds_final << "\n"
                   << "  energy budget: max |residual| = " << s.max_abs_residual_J << " J ("

@@ -14,6 +14,7 @@
 
 #include "core/model/contact_check.hpp"
 #include "core/model/errors.hpp"
+#include "core/model/parallel.hpp"
 #include "core/model/run_output.hpp"
 #include "integrators/driver.hpp"
 #include "integrators/registry.hpp"
@@ -357,7 +358,8 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
       if (config.output.file.empty()) config.output.file = config.name + ".h5";
       writer = std::make_unique<model::RunWriter>(
           config.output.file, options.overwrite,
-          model::RunMetadata{config.name, config.time.integrator, config.effective_parameters()},
+          model::RunMetadata{config.name, config.time.integrator, config.effective_parameters(),
+                             model::thread_count()},
           world, config.output.deflate_level);
       summary.output = config.output.file;
     }

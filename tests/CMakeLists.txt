@@ -39,6 +39,8 @@ if(unit_sources)
     set(cli_binary "$<TARGET_FILE:qusi>")
     add_dependencies(qusi_unit_tests qusi)
   endif()
+  # test_threads.cpp reads every dataset of a run with the HDF5 C API.
+  target_link_libraries(qusi_unit_tests PRIVATE hdf5::hdf5)
   target_compile_definitions(qusi_unit_tests PRIVATE QUSI_BINARY="${cli_binary}"
                                                      QUSI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

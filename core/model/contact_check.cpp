@@ -31,11 +31,6 @@ double overlap_area(const Element& ei, const Element& ej, const Mat3& r, double 
 
 }  // namespace
 
-Vec2 project_into_plane(const Mat3& r, double radius_m, const Vec2& local_j) noexcept {
-  const Vec3 x = r * Vec3(local_j.x(), local_j.y(), radius_m);
-  return (radius_m / x.z()) * x.head<2>();
-}
-
 std::vector<ContactViolation> check_contacts(const World& world, double t, const Vector& y) {
   const int n = world.size();
   const double radius = world.params().planet.radius_m;

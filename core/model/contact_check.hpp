@@ -26,7 +26,10 @@ namespace qusi::model {
 
 /// e_j's local point (metres in e_j's tangent plane) seen in e_i's tangent plane: rotated by
 /// r = M_iᵀ M_j and projected gnomonically from the sphere's centre (Sect. 4.3).
-Vec2 project_into_plane(const Mat3& r, double radius_m, const Vec2& local_j) noexcept;
+inline Vec2 project_into_plane(const Mat3& r, double radius_m, const Vec2& local_j) noexcept {
+  const Vec3 x = r * Vec3(local_j.x(), local_j.y(), radius_m);
+  return (radius_m / x.z()) * x.head<2>();
+}
 
 /// A pair whose outlines overlap while it has neither a bond nor a collision candidate.
 struct ContactViolation {

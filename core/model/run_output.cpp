@@ -271,6 +271,7 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
   f.write_attribute("code_version", code_version());
   f.write_attribute("compiler", compiler_id());
   f.write_attribute("build_flags", build_flags());
+  f.write_attribute("threads", static_cast<std::int64_t>(meta.threads));
   f.write_attribute("case", meta.case_name);
   f.write_attribute("integrator", meta.integrator);
   f.write_attribute("equations", equations_name(world.params().equations));

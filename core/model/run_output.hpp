@@ -43,6 +43,8 @@ struct RunMetadata {
   std::string case_name;
   std::string integrator;
   std::vector<std::pair<std::string, std::string>> parameters;  ///< effective, "section.key"
+  /// Threads of the run that created the file (provenance only: results do not depend on it).
+  int threads = 1;
 };
 
 /// Everything needed to continue a run bit for bit from a saved frame.

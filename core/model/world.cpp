@@ -236,6 +236,7 @@ Vec3 World::omega(int e, double /*t*/, const Vector& y) const {
 }
 
 void World::refresh_candidates(double t, const Vector& y) {
+  ++contacts_version_;
   const int n = size();
   const double radius = params_.planet.radius_m;
   std::vector<Vec3> centres(n);
@@ -277,6 +278,7 @@ void World::refresh_candidates(double t, const Vector& y) {
 void World::restore_contacts(const std::vector<BondContact>& bonds,
                              const std::vector<CollisionContact>& memory, double damage_loss_J,
                              double t, const Vector& y) {
+  ++contacts_version_;
   bonds_.clear();
   for (const BondContact& saved : bonds) {
     if (saved.i < 0 || saved.j >= size() || saved.i >= saved.j) {
@@ -328,6 +330,8 @@ CollisionContact& World::ensure_candidate(int i, int j) {
                              [](const CollisionContact& c, const std::pair<int, int>& k) {
                                return std::make_pair(c.i, c.j) < k;
                              });
+  // The caller may change the state it gets back.
+  ++contacts_version_;
   if (it != collisions_.end() && it->i == i && it->j == j) return *it;
   CollisionContact c;
   c.i = i;

@@ -175,11 +175,22 @@ class World {
   Quat attitude(int e, double t, const Vector& y) const;
   Vec3 omega(int e, double t, const Vector& y) const;
 
-  // Contact state (changes only in after_step, or when restored from a restart).
-  std::vector<BondContact>& bonds() noexcept { return bonds_; }
+  // Contact state (changes only in after_step, or when restored from a restart). Every mutable
+  // access, and every method below that changes the contacts, advances contacts_version(), by
+  // which the dynamics knows that what it cached of the contacts may be stale.
+  std::vector<BondContact>& bonds() noexcept {
+    ++contacts_version_;
+    return bonds_;
+  }
   const std::vector<BondContact>& bonds() const noexcept { return bonds_; }
-  std::vector<CollisionContact>& collisions() noexcept { return collisions_; }
+  std::vector<CollisionContact>& collisions() noexcept {
+    ++contacts_version_;
+    return collisions_;
+  }
   const std::vector<CollisionContact>& collisions() const noexcept { return collisions_; }
+  /// Advances whenever the bonds or collision contacts may have changed (a mutable accessor
+  /// was called, candidates were refreshed or restored, a candidate was inserted).
+  std::uint64_t contacts_version() const noexcept { return contacts_version_; }
   std::vector<FailureEvent>& events() noexcept { return events_; }
   const std::vector<FailureEvent>& events() const noexcept { return events_; }
   /// Energy released by damage: durability loss, bond -> collision transitions, A_o resets (J).
@@ -232,6 +243,7 @@ class World {
   std::vector<FailureEvent> events_;
   double damage_loss_J_ = 0.0;
   double skin_m_ = 0.0;
+  std::uint64_t contacts_version_ = 0;
   // Where each element was when the candidates were built (for the staleness test).
   std::vector<Quat> candidate_attitudes_;
 };

@@ -9,11 +9,24 @@
 // e_j's centroid velocity is the projection of ω_j × X. The force on e_j is mapped back with Rᵀ
 // and the ξ normalisation; its torque is taken about e_j's projected centroid. A planar force F
 // at the centroid of an element gives the torque τ = (−R F_y, R F_x, N) about the sphere's centre.
+//
+// Threads and one evaluation per step (DESIGN.md "Parallelism and determinism"): every contact is
+// evaluated on its own into its own slot (its wrench on each element, in that element's frame),
+// then each element sums the slots of its contacts in a fixed order (its bonds, then its
+// collision contacts, each by index); powers and energies are summed per fixed chunk and the
+// chunks in order (core/model/parallel.hpp). Nothing depends on the thread count, so results are
+// bitwise the same for any. after_step evaluates every contact once at the state it is given,
+// for the discrete updates, and keeps the contact wrenches that the updated contacts exert there;
+// a right-hand side asked at that same state (bitwise the same t and y, the contacts untouched
+// since) uses them instead of evaluating the contacts again. The text's scheme (eq 44-46) asks at
+// exactly that state, so it evaluates every contact once per step, as Sect. 2.1's algorithm does.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <vector>
+
+#include "core/geom/polygon.hpp"
 
 #include "contact/bond.hpp"
 #include "contact/collision.hpp"
@@ -98,6 +111,9 @@ class WorldDynamics final : public Dynamics {
   const ContainmentReport& containment() const noexcept { return containment_; }
   /// The contacts as after_step last left them (zeros before the first step).
   const ContactHealth& health() const noexcept { return health_; }
+  /// Contact evaluations so far (each bond and each candidate pair evaluated once counts one),
+  /// for the benchmarks and the test that the text's scheme evaluates each contact once a step.
+  std::int64_t contact_evaluations() const noexcept { return contact_evaluations_; }
 
  private:
   struct Frame {
@@ -109,24 +125,99 @@ class WorldDynamics final : public Dynamics {
     Mat3 r;  ///< e_j local -> e_i local
     contact::Body b1, b2;
   };
-  void compute_frames(double t, const Vector& y);
+  /// A contact's wrench on each of its elements, each in that element's own plane (N, N m).
+  struct Slot {
+    Vec2 force_i = Vec2::Zero();
+    double torque_i = 0.0;
+    Vec2 force_j = Vec2::Zero();
+    double torque_j = 0.0;
+  };
+  /// What one chunk of contacts adds to the power channels (W) and the potential energy (J).
+  struct ContactChunk {
+    double bond_viscous_W = 0.0, control_traction_W = 0.0;
+    double friction_W = 0.0, collision_viscous_W = 0.0;
+    double potential_J = 0.0;
+  };
+  /// Scratch of one thread.
+  struct Scratch {
+    std::array<Vec2, geom::kMaxElementVertices> outline;
+    geom::Intersection intersection;
+  };
+  /// What one chunk of after_step's contact pass found; the chunks are combined in chunk order,
+  /// so that "first" and "largest" mean what they would in one pass over the contacts in order.
+  struct StepChunk {
+    int contacts_started = 0, contacts_ended = 0, touching = 0;
+    int contained = 0, contained_i = -1, contained_j = -1;
+    double overlap_sum = 0.0;
+    double max_overlap_fraction = 0.0;
+    int deepest_i = -1, deepest_j = -1;
+    double stiffness_rate2 = 0.0;
+    int stiffest_i = -1, stiffest_j = -1;
+    double damage_loss_J = 0.0;
+    bool topology_changed = false;
+    bool bond_failed = false;
+    std::int64_t evaluations = 0;
+    int max_dissipative = 0;
+  };
+
+  const World& cworld() const noexcept { return world_; }
+  /// Frames at (t, y), unless they are already of that state.
+  void ensure_frames(double t, const Vector& y);
+  /// The per-element lists of contact slots, rebuilt when the contacts changed.
+  void ensure_incidence();
+  bool same_state(double t, const Vector& y, bool positions_only) const;
+  void remember_state(double t, const Vector& y);
   PairFrame pair_frame(int i, int j) const;
-  Vec2 project(const PairFrame& pf, const Vec2& local_j) const;
   /// e_j's outline in e_i's plane.
-  void project_outline(const PairFrame& pf, int j, std::vector<Vec2>& out) const;
+  geom::PolygonView project_outline(const PairFrame& pf, int j, Scratch& s) const;
   contact::BondGeometry bond_geometry(const BondContact& b, const PairFrame& pf) const;
-  /// Accumulate a pair wrench: e_i's part directly, e_j's mapped by Rᵀ with ξ.
-  void scatter(int i, int j, const PairFrame& pf, const contact::PairWrench& w);
+  bool in_reach(const CollisionContact& c) const;
+  contact::CollisionResult evaluate_collision(const CollisionContact& c, const PairFrame& pf,
+                                              const contact::CollisionState& state,
+                                              Scratch& s) const;
+  /// The slot of a bond from its evaluation r, for the contact groups in `groups`.
+  void bond_slot(const BondContact& b, const PairFrame& pf, const contact::BondResult& r,
+                 std::uint32_t groups, Slot& slot, ContactChunk& chunk) const;
+  /// The slot of a collision contact from its evaluation r (in reach), for `groups`.
+  static void collision_slot(const PairFrame& pf, const contact::CollisionResult& r,
+                             std::uint32_t groups, Slot& slot, ContactChunk& chunk);
+  /// Evaluate the bonds (and/or the collision contacts) into their slots and chunks at the
+  /// current frames, for the contact groups in `groups`.
+  void evaluate_bonds(std::uint32_t groups);
+  void evaluate_collisions(std::uint32_t groups);
+  /// Whether the slots hold the contact groups `groups` at (t, y).
+  bool slots_hold(double t, const Vector& y, std::uint32_t groups) const;
 
   World& world_;
   std::vector<Frame> frames_;
-  std::vector<Vec2> force_;     ///< per element, in its own plane (N)
-  std::vector<double> torque_;  ///< per element, about its radial axis (N m)
-  std::vector<Vec2> outline_;   ///< scratch: projected outline
-  geom::Intersection scratch_;
+  std::vector<double> inv_mass_, inv_spin_;  ///< per element; 0 when not free
+  std::vector<int> prescribed_;              ///< elements of prescribed motion
+  std::vector<Scratch> scratch_;             ///< one per thread
+
+  // Contact slots: bonds first (by index), then collision contacts (by index).
+  std::vector<Slot> slots_;
+  std::vector<ContactChunk> bond_chunks_, collision_chunks_;
+  // Per element e, the slots of its contacts: incident_[incident_begin_[e] ..
+  // incident_begin_[e+1]), each 2 s + (1 if e is the contact's j), in increasing slot order.
+  std::vector<std::uint32_t> incident_begin_, incident_;
+  std::uint64_t incidence_version_ = ~std::uint64_t{0};
+
+  // The state the frames and slots belong to.
+  bool frames_valid_ = false;
+  double state_t_ = 0.0;
+  Vector state_;  ///< the (q, Ω) block of y
+  // Which slots hold what: valid for state_, contacts version slots_version_, groups slot_groups_.
+  bool bond_slots_valid_ = false, collision_slots_valid_ = false;
+  std::uint32_t slot_groups_ = 0;
+  std::uint64_t slots_version_ = 0;
+
+  std::vector<std::uint8_t> bond_failed_;           ///< scratch of after_step
+  std::vector<StepChunk> step_chunks_;              ///< scratch of after_step
+  std::vector<std::array<double, 4>> body_chunks_;  ///< scratch of rhs: body power per chunk
+  std::vector<int> dissipative_count_;              ///< scratch: per element, for ContactHealth
   ContainmentReport containment_;
   ContactHealth health_;
-  std::vector<int> dissipative_count_;  ///< scratch: per element, for ContactHealth
+  std::int64_t contact_evaluations_ = 0;
 };
 
 }  // namespace qusi::model
