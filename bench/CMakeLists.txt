@@ -7,5 +7,8 @@ function(qusi_bench name)
 endfunction()
 
 qusi_bench(bench_contact bench_contact.cpp)
+# Box2D's b2CollidePolygons beside collision_force, through the cross-check adapter (the only
+# code that includes Box2D).
+target_link_libraries(bench_contact PRIVATE qusi_box2d_crosscheck)
 qusi_bench(bench_sheet bench_sheet.cpp)
 target_link_libraries(bench_sheet PRIVATE qusi_cases qusi_integrators qusi_core)

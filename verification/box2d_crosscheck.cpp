@@ -2,6 +2,7 @@
 
 #include <box2d/box2d.h>
 
+#include <utility>
 #include <vector>
 
 namespace qusi::verification {
@@ -69,6 +70,32 @@ std::optional<Box2dManifold> box2d_collide(geom::PolygonView a, geom::PolygonVie
     out.separations[i] = static_cast<double>(wm.separations[i]);
   }
   return out;
+}
+
+struct Box2dPolygonPair::Shapes {
+  b2PolygonShape a, b;
+  b2Transform identity;
+};
+
+Box2dPolygonPair::Box2dPolygonPair(std::unique_ptr<Shapes> shapes) noexcept
+    : shapes_(std::move(shapes)) {}
+Box2dPolygonPair::Box2dPolygonPair(Box2dPolygonPair&&) noexcept = default;
+Box2dPolygonPair& Box2dPolygonPair::operator=(Box2dPolygonPair&&) noexcept = default;
+Box2dPolygonPair::~Box2dPolygonPair() = default;
+
+std::optional<Box2dPolygonPair> Box2dPolygonPair::make(geom::PolygonView a, geom::PolygonView b) {
+  if (!box2d_accepts(a) || !box2d_accepts(b)) return std::nullopt;
+  auto shapes = std::make_unique<Shapes>();
+  shapes->a = to_shape(a);
+  shapes->b = to_shape(b);
+  shapes->identity.SetIdentity();
+  return Box2dPolygonPair(std::move(shapes));
+}
+
+int Box2dPolygonPair::collide() const noexcept {
+  b2Manifold m;
+  b2CollidePolygons(&m, &shapes_->a, shapes_->identity, &shapes_->b, shapes_->identity);
+  return m.pointCount;
 }
 
 double box2d_polygon_radius_m() {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -33,6 +34,25 @@ struct Box2dManifold {
 /// b2CollidePolygons + b2WorldManifold for two polygons given in world coordinates (identity
 /// transforms). nullopt when Box2D would refuse either polygon.
 std::optional<Box2dManifold> box2d_collide(geom::PolygonView a, geom::PolygonView b);
+
+/// A fixed pair of Box2D shapes, built once, so that a benchmark times Box2D's narrow phase alone
+/// (bench/bench_contact.cpp sets it beside collision_force on the same pair).
+class Box2dPolygonPair {
+ public:
+  /// nullopt when Box2D would refuse either polygon.
+  static std::optional<Box2dPolygonPair> make(geom::PolygonView a, geom::PolygonView b);
+  Box2dPolygonPair(Box2dPolygonPair&&) noexcept;
+  Box2dPolygonPair& operator=(Box2dPolygonPair&&) noexcept;
+  ~Box2dPolygonPair();
+
+  /// b2CollidePolygons(A, identity, B, identity) into a b2Manifold; returns its point count.
+  int collide() const noexcept;
+
+ private:
+  struct Shapes;
+  explicit Box2dPolygonPair(std::unique_ptr<Shapes> shapes) noexcept;
+  std::unique_ptr<Shapes> shapes_;
+};
 
 /// Box2D's polygon skin radius (b2_polygonRadius), m.
 double box2d_polygon_radius_m();
