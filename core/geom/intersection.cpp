@@ -1,6 +1,7 @@
 #include "core/geom/intersection.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdlib>
 
@@ -35,11 +36,12 @@ struct Ring {
 }  // namespace
 
 bool separated(PolygonView p, PolygonView q) noexcept {
+  // (Indices wrap by a compare, not by %: an integer division per side cost more than the test.)
   const auto outside_all = [](PolygonView a, PolygonView b) {
     const std::size_t na = a.size();
     for (std::size_t i = 0; i < na; ++i) {
       const Vec2 o = a[i];
-      const Vec2 e = a[(i + 1) % na] - o;
+      const Vec2 e = a[i + 1 == na ? 0 : i + 1] - o;
       bool all_out = true;
       for (const Vec2& v : b) {
         if (cross(e, v - o) > 0.0) {
@@ -61,6 +63,9 @@ void intersect_convex(PolygonView p, PolygonView q, Intersection& out) noexcept 
   out.n_chords = 0;
   out.n_crossings = 0;
   if (p.size() < 3 || q.size() < 3) return;
+  // Each clip adds at most one vertex, so the rings below (Q clipped by P's sides one at a time)
+  // hold |P| + |Q| vertices: two element outlines (polygon.hpp) always fit.
+  assert(p.size() + q.size() <= static_cast<std::size_t>(kMaxClipVertices));
 
   // Work relative to a local origin so that the tolerance is relative to the pair's size.
   const Vec2 origin = p[0];
@@ -69,85 +74,107 @@ void intersect_convex(PolygonView p, PolygonView q, Intersection& out) noexcept 
   for (const Vec2& v : q) size = std::max(size, (v - origin).cwiseAbs().maxCoeff());
   const double eps = kRelTol * size;
 
-  Ring cur;
-  cur.n = static_cast<int>(q.size());
-  for (int j = 0; j < cur.n; ++j) {
-    cur.v[j] = q[j] - origin;
-    cur.s[j] = SideSource::q;
-    cur.idx[j] = static_cast<std::int8_t>(j);
+  // Two rings used in turn (swapping pointers, not the ~600-byte rings). Indices wrap by a
+  // compare, not by %: integer divisions were a large part of the cost.
+  Ring rings[2];
+  Ring* cur = &rings[0];
+  Ring* next = &rings[1];
+  cur->n = static_cast<int>(q.size());
+  for (int j = 0; j < cur->n; ++j) {
+    cur->v[j] = q[j] - origin;
+    cur->s[j] = SideSource::q;
+    cur->idx[j] = static_cast<std::int8_t>(j);
   }
+
+  // P's sides and their inverse lengths 1/|e|, all before the clipping, two at a time in SIMD
+  // lanes: the square roots and divisions then neither wait on one another nor on the clipping's
+  // branches. IEEE square root and division are correctly rounded in every lane, so the values
+  // are those of 1.0 / e.norm() one side at a time.
+  const int np = static_cast<int>(p.size());
+  std::array<Vec2, kMaxClipVertices> side_start, side_dir;
+  std::array<double, kMaxClipVertices> side_len2, side_inv_len;
+  for (int i = 0; i < np; ++i) {
+    side_start[i] = p[i] - origin;
+    side_dir[i] = p[i + 1 == np ? 0 : i + 1] - p[i];
+    side_len2[i] = side_dir[i].squaredNorm();
+  }
+  Eigen::Map<Eigen::ArrayXd>(side_inv_len.data(), np) =
+      Eigen::Map<const Eigen::ArrayXd>(side_len2.data(), np).sqrt().inverse();
 
   std::array<double, kMaxClipVertices> d;
   std::array<int, kMaxClipVertices> cls;  // +1 inside, 0 on the line, -1 outside
-  Ring next;
-  const int np = static_cast<int>(p.size());
   for (int i = 0; i < np; ++i) {
-    const Vec2 a = p[i] - origin;
-    const Vec2 e = p[(i + 1) % np] - p[i];
-    const double inv_len = 1.0 / e.norm();
+    const Vec2 a = side_start[i];
+    const Vec2 e = side_dir[i];
+    const double inv_len = side_inv_len[i];
+    const int nc = cur->n;
     int n_out = 0, n_on = 0;
-    for (int k = 0; k < cur.n; ++k) {
-      d[k] = cross(e, cur.v[k] - a) * inv_len;
+    for (int k = 0; k < nc; ++k) {
+      d[k] = cross(e, cur->v[k] - a) * inv_len;
       cls[k] = d[k] > eps ? 1 : (d[k] < -eps ? -1 : 0);
       n_out += cls[k] < 0;
       n_on += cls[k] == 0;
     }
-    if (n_out == cur.n) return;  // Q (as clipped so far) lies outside this side: no overlap
+    if (n_out == nc) return;  // Q (as clipped so far) lies outside this side: no overlap
     if (n_out == 0) {
       // Nothing to cut (the usual case for sides far from the overlap); only sides running along
       // this clip line change their label.
-      for (int k = 0; n_on >= 2 && k < cur.n; ++k) {
-        const int kn = (k + 1) % cur.n;
-        if (cls[k] == 0 && cls[kn] == 0 && cur.s[k] == SideSource::q) cur.s[k] = SideSource::both;
+      for (int k = 0; n_on >= 2 && k < nc; ++k) {
+        const int kn = k + 1 == nc ? 0 : k + 1;
+        if (cls[k] == 0 && cls[kn] == 0 && cur->s[k] == SideSource::q) {
+          cur->s[k] = SideSource::both;
+        }
       }
       continue;
     }
     const auto side = static_cast<std::int8_t>(i);
-    next.n = 0;
-    for (int k = 0; k < cur.n; ++k) {
-      const int kn = (k + 1) % cur.n;
+    next->n = 0;
+    for (int k = 0; k < nc; ++k) {
+      const int kn = k + 1 == nc ? 0 : k + 1;
       if (cls[k] >= 0) {
         if (cls[kn] >= 0) {
-          SideSource src = cur.s[k];
+          SideSource src = cur->s[k];
           // A side running along this clip line, with the kept region on its left: shared.
           if (cls[k] == 0 && cls[kn] == 0 && src == SideSource::q) src = SideSource::both;
-          next.emit(cur.v[k], src, cur.idx[k], eps);
+          next->emit(cur->v[k], src, cur->idx[k], eps);
         } else if (cls[k] > 0) {
-          next.emit(cur.v[k], cur.s[k], cur.idx[k], eps);
+          next->emit(cur->v[k], cur->s[k], cur->idx[k], eps);
           const double t = d[k] / (d[k] - d[kn]);
-          next.emit(cur.v[k] + t * (cur.v[kn] - cur.v[k]), SideSource::p, side, eps);
+          next->emit(cur->v[k] + t * (cur->v[kn] - cur->v[k]), SideSource::p, side, eps);
         } else {
-          next.emit(cur.v[k], SideSource::p, side, eps);
+          next->emit(cur->v[k], SideSource::p, side, eps);
         }
       } else if (cls[kn] > 0) {
         const double t = d[k] / (d[k] - d[kn]);
-        next.emit(cur.v[k] + t * (cur.v[kn] - cur.v[k]), cur.s[k], cur.idx[k], eps);
+        next->emit(cur->v[k] + t * (cur->v[kn] - cur->v[k]), cur->s[k], cur->idx[k], eps);
       }
     }
-    if (next.n >= 2 && (next.v[next.n - 1] - next.v[0]).cwiseAbs().maxCoeff() <= eps) --next.n;
-    if (next.n < 3) return;
+    if (next->n >= 2 && (next->v[next->n - 1] - next->v[0]).cwiseAbs().maxCoeff() <= eps) {
+      --next->n;
+    }
+    if (next->n < 3) return;
     std::swap(cur, next);
   }
 
-  const double area = signed_area({cur.v.data(), static_cast<std::size_t>(cur.n)});
+  const double area = signed_area({cur->v.data(), static_cast<std::size_t>(cur->n)});
   if (area <= eps * size) return;  // a sliver thinner than the tolerance: touching, not overlap
 
-  out.n = cur.n;
+  out.n = cur->n;
   out.area_m2 = area;
   bool any_p = false, any_q = false;
-  for (int k = 0; k < cur.n; ++k) {
-    out.vertex[k] = cur.v[k] + origin;
-    out.side_source[k] = cur.s[k];
-    out.side_index[k] = cur.idx[k];
-    any_p = any_p || cur.s[k] != SideSource::q;
-    any_q = any_q || cur.s[k] != SideSource::p;
+  for (int k = 0; k < cur->n; ++k) {
+    out.vertex[k] = cur->v[k] + origin;
+    out.side_source[k] = cur->s[k];
+    out.side_index[k] = cur->idx[k];
+    any_p = any_p || cur->s[k] != SideSource::q;
+    any_q = any_q || cur->s[k] != SideSource::p;
   }
   out.q_inside_p = !any_p;
   out.p_inside_q = !any_q;
 
   const int n = out.n;
   for (int k = 0; k < n; ++k) {
-    const int kp = (k + n - 1) % n;
+    const int kp = k == 0 ? n - 1 : k - 1;
     if (out.side_source[k] != out.side_source[kp]) out.crossing[out.n_crossings++] = out.vertex[k];
   }
   if (out.q_inside_p) return;  // no chord: the caller reports containment
@@ -155,17 +182,17 @@ void intersect_convex(PolygonView p, PolygonView q, Intersection& out) noexcept 
   // Chords: maximal runs of Q sides, starting the scan just after a non-Q side.
   int start = 0;
   while (out.side_source[start] == SideSource::q) ++start;
-  for (int m = 0; m < n; ++m) {
-    const int k = (start + m) % n;
+  for (int m = 0, k = start; m < n; ++m, k = k + 1 == n ? 0 : k + 1) {
     const SideSource s = out.side_source[k];
+    const int knext = k + 1 == n ? 0 : k + 1;
     if (s == SideSource::both) {
-      out.chord[out.n_chords++] = {out.vertex[k], out.vertex[(k + 1) % n], 0.5};
+      out.chord[out.n_chords++] = {out.vertex[k], out.vertex[knext], 0.5};
     } else if (s == SideSource::q) {
-      const int kprev = (k + n - 1) % n;
+      const int kprev = k == 0 ? n - 1 : k - 1;
       if (out.side_source[kprev] != SideSource::q) {
-        out.chord[out.n_chords++] = {out.vertex[k], out.vertex[(k + 1) % n], 1.0};
+        out.chord[out.n_chords++] = {out.vertex[k], out.vertex[knext], 1.0};
       } else {
-        out.chord[out.n_chords - 1].exit = out.vertex[(k + 1) % n];
+        out.chord[out.n_chords - 1].exit = out.vertex[knext];
       }
     }
   }
