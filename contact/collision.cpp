@@ -81,7 +81,9 @@ CollisionResult collision_force(const CollisionSpec& spec, const CollisionState&
     const Vec2 outward_q = ch.weight * Vec2(t.y(), -t.x());  // ∂A/∂x₂ contribution
     // Force on element 1 is +c ∂A/∂x₂ (away from element 2); element 2 gets −c ∂A/∂x₂.
     if (c > 0.0) r.elastic.add_pair(c * outward_q, mid, mid, b1, b2);
-    const double wk = outward_q.norm();
+    // A single chord's |outward_q| is |∂A/∂x₂| (0 + v is v, up to the sign of a zero that the
+    // norm squares away): no second square root.
+    const double wk = x.n_chords == 1 ? r.chord_length_m : outward_q.norm();
     point += wk * mid;
     weight += wk;
   }

@@ -198,13 +198,4 @@ void intersect_convex(PolygonView p, PolygonView q, Intersection& out) noexcept 
   }
 }
 
-Vec2 area_gradient_translation_q(const Intersection& x) noexcept {
-  Vec2 g = Vec2::Zero();
-  for (int c = 0; c < x.n_chords; ++c) {
-    const Vec2 t = x.chord[c].exit - x.chord[c].entry;
-    g += x.chord[c].weight * Vec2(t.y(), -t.x());
-  }
-  return g;
-}
-
 }  // namespace qusi::geom

@@ -65,6 +65,14 @@ void intersect_convex(PolygonView p, PolygonView q, Intersection& out) noexcept;
 
 /// Gradient of the overlap area with respect to a translation of Q: Σ_chords w (outward normal of
 /// Q times chord length) = Σ w (t_y, −t_x), t = exit − entry.
-Vec2 area_gradient_translation_q(const Intersection& x) noexcept;
+/// (Inline: it runs once per collision evaluation, on the path to the contact normal.)
+inline Vec2 area_gradient_translation_q(const Intersection& x) noexcept {
+  Vec2 g = Vec2::Zero();
+  for (int c = 0; c < x.n_chords; ++c) {
+    const Vec2 t = x.chord[c].exit - x.chord[c].entry;
+    g += x.chord[c].weight * Vec2(t.y(), -t.x());
+  }
+  return g;
+}
 
 }  // namespace qusi::geom
