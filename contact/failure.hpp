@@ -5,8 +5,11 @@
 // heal the joint; DESIGN.md item 2 fixes it to −f_r |σ_t|/σ_c so that durability never increases.
 // Eq 29 lists a scaled shear strength σ̃_s; the shear criterion (eq 18) has no separate shear
 // strength (its cohesion is μ|σ̃_t|), so it is read as |σ_s| > μ(σ_n − σ̃_t) with the stress σ_s.
+// The checks are inline: they run once per bond per accepted step, next to bond_force.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string_view>
 
@@ -42,11 +45,33 @@ struct Strength {
 };
 
 /// eq 17-18 with the strengths scaled by D_b (eq 29).
-FailureMode failure_mode(double sigma_n_Pa, double sigma_s_Pa, double durability,
-                         const Strength& strength) noexcept;
+inline FailureMode failure_mode(double sigma_n_Pa, double sigma_s_Pa, double durability,
+                                const Strength& strength) noexcept {
+  const double sigma_t = strength.tensile_Pa * durability;      // eq 29
+  const double sigma_c = strength.compressive_Pa * durability;  // eq 29
+  if (sigma_n_Pa < sigma_t) return FailureMode::tension;        // eq 17
+  const bool shear = std::abs(sigma_s_Pa) > strength.friction_coefficient * (sigma_n_Pa - sigma_t);
+  if (shear)
+    return sigma_n_Pa > 0.0 ? FailureMode::compressive_shear : FailureMode::shear;  // eq 18
+  if (sigma_n_Pa > sigma_c) return FailureMode::compression;                        // eq 17
+  return FailureMode::none;
+}
 
 /// eq 27 (sign fixed, see header): dD_b/dt for a joint in the given mode, 1/s (≤ 0).
-double durability_rate(FailureMode mode, const Strength& strength) noexcept;
+inline double durability_rate(FailureMode mode, const Strength& strength) noexcept {
+  switch (mode) {
+    case FailureMode::none:
+      return 0.0;
+    case FailureMode::tension:
+      return -strength.failure_rate_per_s;  // eq 27, second case
+    case FailureMode::compression:
+    case FailureMode::shear:
+    case FailureMode::compressive_shear:
+      // eq 27, third case, with |σ_t| (DESIGN.md item 2).
+      return -strength.failure_rate_per_s * std::abs(strength.tensile_Pa) / strength.compressive_Pa;
+  }
+  return 0.0;
+}
 
 struct DurabilityStep {
   double durability = 1.0;  ///< D_b after the step
@@ -57,7 +82,20 @@ struct DurabilityStep {
 
 /// Advance D_b over an accepted step of length dt from the stresses at the end of the step.
 /// Gradual: D_b + rate dt, stopped at D_c°. Abrupt: straight to D_c° when any criterion is met.
-DurabilityStep advance_durability(double durability, double sigma_n_Pa, double sigma_s_Pa,
-                                  const Strength& strength, double dt_s) noexcept;
+inline DurabilityStep advance_durability(double durability, double sigma_n_Pa, double sigma_s_Pa,
+                                         const Strength& strength, double dt_s) noexcept {
+  DurabilityStep out;
+  out.mode = failure_mode(sigma_n_Pa, sigma_s_Pa, durability, strength);
+  out.rate_per_s = durability_rate(out.mode, strength);
+  if (out.mode == FailureMode::none) {
+    out.durability = durability;
+    return out;
+  }
+  const double next = strength.mode == DurabilityMode::abrupt ? strength.threshold
+                                                              : durability + out.rate_per_s * dt_s;
+  out.failed = next <= strength.threshold;
+  out.durability = std::max(next, strength.threshold);
+  return out;
+}
 
 }  // namespace qusi::contact
