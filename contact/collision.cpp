@@ -28,8 +28,10 @@ namespace {
 // Force opposing a relative velocity component vc along unit u at point x, capped at f_max and at
 // the force that would stop that component within one cap time (eq 21-23). Added to element 1
 // (element 2 gets the opposite); returns the dissipated power.
-double capped_resistance(const CollisionSpec& spec, const Body& b1, const Body& b2, const Vec2& x,
-                         const Vec2& u, double vc, double f_max, PairWrench& out) noexcept {
+[[gnu::always_inline]] inline double capped_resistance(const CollisionSpec& spec, const Body& b1,
+                                                       const Body& b2, const Vec2& x, const Vec2& u,
+                                                       double vc, double f_max,
+                                                       PairWrench& out) noexcept {
   if (vc == 0.0 || f_max <= 0.0 || spec.cap_time_s <= 0.0) return 0.0;
   const double m = spec.cap == FrictionCap::effective_mass ? effective_mass_kg(b1, b2, x, u)
                                                            : std::min(spec.mass1_kg, spec.mass2_kg);
