@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 
 namespace qusi::geom {
 namespace {
@@ -12,6 +13,10 @@ namespace {
 // it. 1e-12 is ~1e4 ulps of the coordinates (computed relative to a local origin), far above
 // rounding in the signed distances and far below any physical overlap.
 constexpr double kRelTol = 1e-12;
+
+// Relative margin of the distance bounds in intersect_convex (see there): far above the rounding
+// of a signed distance (a few 1e-16), far below the √2 spread of the bounds themselves.
+constexpr double kBoundMargin = 1e-9;
 
 struct Ring {
   int n = 0;
@@ -86,34 +91,54 @@ void intersect_convex(PolygonView p, PolygonView q, Intersection& out) noexcept 
     cur->idx[j] = static_cast<std::int8_t>(j);
   }
 
-  // P's sides and their inverse lengths 1/|e|, all before the clipping, two at a time in SIMD
-  // lanes: the square roots and divisions then neither wait on one another nor on the clipping's
-  // branches. IEEE square root and division are correctly rounded in every lane, so the values
-  // are those of 1.0 / e.norm() one side at a time.
+  // The signed distance of a vertex from P's side i is d = cross(e, v − a) / |e|, and it is used
+  // twice: classified against ±eps, and, on a side that cuts the ring, to place the cut. Most
+  // sides cut nothing, and there the classification alone matters; it follows from c = cross(e,
+  // v − a) without the square root and division of 1/|e| (their latency was the largest single
+  // cost), because |e|_inf ≤ |e| ≤ |e|_1: c > eps |e|_1 means d > eps, |c| < eps |e|_inf means
+  // |d| < eps. The margin kBoundMargin covers the few roundings of d = c · fl(1/|e|) (≲ 1e-15
+  // relative) many times over. A vertex inside the margin band, or a side that cuts, takes
+  // d = c · (1.0 / e.norm()) exactly as before, so the results are the same bits. The bounds are
+  // used only where eps is a normal number and eps |e|_1 is finite (no underflow, no overflow).
   const int np = static_cast<int>(p.size());
   std::array<Vec2, kMaxClipVertices> side_start, side_dir;
-  std::array<double, kMaxClipVertices> side_len2, side_inv_len;
+  std::array<double, kMaxClipVertices> side_lo, side_hi;
   for (int i = 0; i < np; ++i) {
     side_start[i] = p[i] - origin;
     side_dir[i] = p[i + 1 == np ? 0 : i + 1] - p[i];
-    side_len2[i] = side_dir[i].squaredNorm();
+    const Vec2 ae = side_dir[i].cwiseAbs();
+    side_lo[i] = eps * std::max(ae.x(), ae.y()) * (1.0 - kBoundMargin);
+    side_hi[i] = eps * (ae.x() + ae.y()) * (1.0 + kBoundMargin);
   }
-  Eigen::Map<Eigen::ArrayXd>(side_inv_len.data(), np) =
-      Eigen::Map<const Eigen::ArrayXd>(side_len2.data(), np).sqrt().inverse();
+  const bool bounds_usable = eps >= std::numeric_limits<double>::min();
 
-  std::array<double, kMaxClipVertices> d;
+  std::array<double, kMaxClipVertices> c, d;
   std::array<int, kMaxClipVertices> cls;  // +1 inside, 0 on the line, -1 outside
   for (int i = 0; i < np; ++i) {
     const Vec2 a = side_start[i];
     const Vec2 e = side_dir[i];
-    const double inv_len = side_inv_len[i];
     const int nc = cur->n;
+    const double lo = side_lo[i], hi = side_hi[i];
+    bool exact = !bounds_usable || !std::isfinite(hi);
     int n_out = 0, n_on = 0;
     for (int k = 0; k < nc; ++k) {
-      d[k] = cross(e, cur->v[k] - a) * inv_len;
-      cls[k] = d[k] > eps ? 1 : (d[k] < -eps ? -1 : 0);
+      c[k] = cross(e, cur->v[k] - a);
+      const double ac = std::abs(c[k]);
+      cls[k] = c[k] > hi ? 1 : (c[k] < -hi ? -1 : 0);
+      exact = exact || !(ac > hi || ac < lo);  // in the band (or NaN): decide from d
       n_out += cls[k] < 0;
       n_on += cls[k] == 0;
+    }
+    if (exact || (n_out > 0 && n_out < nc)) {
+      // The cut (or an undecided vertex) needs d itself.
+      const double inv_len = 1.0 / e.norm();
+      n_out = n_on = 0;
+      for (int k = 0; k < nc; ++k) {
+        d[k] = c[k] * inv_len;
+        cls[k] = d[k] > eps ? 1 : (d[k] < -eps ? -1 : 0);
+        n_out += cls[k] < 0;
+        n_on += cls[k] == 0;
+      }
     }
     if (n_out == nc) return;  // Q (as clipped so far) lies outside this side: no overlap
     if (n_out == 0) {
