@@ -28,8 +28,10 @@ namespace {
 // Force opposing a relative velocity component vc along unit u at point x, capped at f_max and at
 // the force that would stop that component within one cap time (eq 21-23). Added to element 1
 // (element 2 gets the opposite); returns the dissipated power.
-double capped_resistance(const CollisionSpec& spec, const Body& b1, const Body& b2, const Vec2& x,
-                         const Vec2& u, double vc, double f_max, PairWrench& out) noexcept {
+[[gnu::always_inline]] inline double capped_resistance(const CollisionSpec& spec, const Body& b1,
+                                                       const Body& b2, const Vec2& x, const Vec2& u,
+                                                       double vc, double f_max,
+                                                       PairWrench& out) noexcept {
   if (vc == 0.0 || f_max <= 0.0 || spec.cap_time_s <= 0.0) return 0.0;
   const double m = spec.cap == FrictionCap::effective_mass ? effective_mass_kg(b1, b2, x, u)
                                                            : std::min(spec.mass1_kg, spec.mass2_kg);
@@ -81,7 +83,9 @@ CollisionResult collision_force(const CollisionSpec& spec, const CollisionState&
     const Vec2 outward_q = ch.weight * Vec2(t.y(), -t.x());  // ∂A/∂x₂ contribution
     // Force on element 1 is +c ∂A/∂x₂ (away from element 2); element 2 gets −c ∂A/∂x₂.
     if (c > 0.0) r.elastic.add_pair(c * outward_q, mid, mid, b1, b2);
-    const double wk = outward_q.norm();
+    // A single chord's |outward_q| is |∂A/∂x₂| (0 + v is v, up to the sign of a zero that the
+    // norm squares away): no second square root.
+    const double wk = x.n_chords == 1 ? r.chord_length_m : outward_q.norm();
     point += wk * mid;
     weight += wk;
   }
