@@ -31,7 +31,8 @@ void drift(const Dynamics& dynamics, GyroscopicStep g, Vector& y, double dt,
           q.coeffs() = y.segment<4>(l.q_offset() + 4 * k);
           const geom::Vec3 w = y.segment<3>(l.omega_offset() + 3 * k);
           if (exact) {
-            const geom::RigidMotion m = geom::free_rigid_flow(q, w, dynamics.body_inertia(k), dt);
+            const geom::RigidMotion m =
+                geom::free_rigid_flow(q, w, dynamics.body_inertia(k), dynamics.body_axes(k), dt);
             y.segment<4>(l.q_offset() + 4 * k) = m.attitude.coeffs();
             y.segment<3>(l.omega_offset() + 3 * k) = m.omega_rad_s;
           } else {

@@ -17,6 +17,8 @@ packages=(
   clang libclang-rt-14-dev
   # reports (run with /usr/bin/python3)
   python3 python3-h5py python3-matplotlib python3-numpy
+  # benchmarks (scripts/bench-run.sh): peak resident memory of a run
+  time
 )
 
 missing=()

@@ -92,46 +92,60 @@ namespace {
 
 // Torque-free rotation about the fixed body axis `axis` (unit) at the rate ω = rate · axis over
 // dt: ω is constant along this flow because L · axis is, so p ∘ exp(dt ω) is exact, and the
-// body-frame L turns the opposite way so that the global p L stays put.
+// body-frame L turns the opposite way so that the global p L stays put. The one exp(dt ω) serves
+// both (move_element's exponential retraction is (p ∘ exp(dt ω)) normalised).
 void rotate_about_fixed_axis(Quat& p, Vec3& ell, const Vec3& omega, double dt) noexcept {
   const Quat step = exp_map(dt * omega);
-  p = move_element(p, omega, dt, Retraction::exponential);
+  p = (p * step).normalized();
   ell = step.conjugate() * ell;
 }
 
 }  // namespace
 
-RigidMotion free_rigid_flow(const Quat& p, const Vec3& omega_body_rad_s, const Mat3& inertia_kg_m2,
-                            double dt_s) noexcept {
-  const Mat3& j = inertia_kg_m2;
+RigidAxes rigid_axes(const Mat3& j) noexcept {
   assert(j(0, 2) == 0.0 && j(1, 2) == 0.0 && j(2, 0) == 0.0 && j(2, 1) == 0.0);
+  RigidAxes x;
   // In-plane principal moments A ≥ B and axes u (of A), v (of B) of the 2 × 2 block.
   const double mean = 0.5 * (j(0, 0) + j(1, 1));
   const double half_diff = 0.5 * (j(0, 0) - j(1, 1));
   const double r = std::hypot(half_diff, j(0, 1));
-  const double a = mean + r, b = mean - r, c = j(2, 2);
+  x.a = mean + r;
+  x.c = j(2, 2);
+  const double b = mean - r;
   const double phi = 0.5 * std::atan2(j(0, 1), half_diff);  // angle of u from local x
-  const Vec3 v(-std::sin(phi), std::cos(phi), 0.0);
-  const double mu = 1.0 / b - 1.0 / a;  // ≥ 0; zero for an axisymmetric J
+  x.v = Vec3(-std::sin(phi), std::cos(phi), 0.0);
+  x.mu = 1.0 / b - 1.0 / x.a;  // ≥ 0; zero for an axisymmetric J
+  x.jxx = j(0, 0);
+  x.jyy = j(1, 1);
+  x.jxy = j(0, 1);
+  x.det = j(0, 0) * j(1, 1) - j(0, 1) * j(0, 1);
+  return x;
+}
 
+RigidMotion free_rigid_flow(const Quat& p, const Vec3& omega_body_rad_s, const Mat3& inertia_kg_m2,
+                            double dt_s) noexcept {
+  return free_rigid_flow(p, omega_body_rad_s, inertia_kg_m2, rigid_axes(inertia_kg_m2), dt_s);
+}
+
+RigidMotion free_rigid_flow(const Quat& p, const Vec3& omega_body_rad_s, const Mat3& inertia_kg_m2,
+                            const RigidAxes& x, double dt_s) noexcept {
   Quat q = p;
-  Vec3 ell = j * omega_body_rad_s;  // body-frame angular momentum
+  Vec3 ell = inertia_kg_m2 * omega_body_rad_s;  // body-frame angular momentum
   const auto v_rotation = [&](double h) {
-    if (mu == 0.0) return;
-    rotate_about_fixed_axis(q, ell, mu * ell.dot(v) * v, h);
+    if (x.mu == 0.0) return;
+    rotate_about_fixed_axis(q, ell, x.mu * ell.dot(x.v) * x.v, h);
   };
   v_rotation(0.5 * dt_s);
   // The symmetric top T = (L_x² + L_y²)/(2A) + L_z²/(2C): Ω = L/A + κ ẑ with κ = L_z (1/C − 1/A)
   // constant; p(t) = p ∘ exp(t L0/A) ∘ exp(t κ ẑ) and L(t) = Rz(−κt) L0 solve ṗ = ½ p ∘ Ω and
   // L̇ = L × Ω (differentiate: the body rate of that product is Rz(−κt) L0/A + κ ẑ).
-  const double kappa = ell.z() * (1.0 / c - 1.0 / a);
-  q = move_element(q, ell / a, dt_s, Retraction::exponential);
+  const double kappa = ell.z() * (1.0 / x.c - 1.0 / x.a);
+  q = move_element(q, ell / x.a, dt_s, Retraction::exponential);
   rotate_about_fixed_axis(q, ell, kappa * Vec3::UnitZ(), dt_s);
   v_rotation(0.5 * dt_s);
   // Ω = J⁻¹ L by the block structure: the 2 × 2 block's inverse and L_z / C.
-  const double det = j(0, 0) * j(1, 1) - j(0, 1) * j(0, 1);
-  const Vec3 omega((j(1, 1) * ell.x() - j(0, 1) * ell.y()) / det,
-                   (j(0, 0) * ell.y() - j(0, 1) * ell.x()) / det, ell.z() / c);
+  const Vec3 omega((x.jyy * ell.x() - x.jxy * ell.y()) / x.det,
+                   (x.jxx * ell.y() - x.jxy * ell.x()) / x.det, ell.z() / x.c);
   return {q, omega};
 }
 

@@ -78,6 +78,19 @@ struct RigidMotion {
 RigidMotion free_rigid_flow(const Quat& p, const Vec3& omega_body_rad_s, const Mat3& inertia_kg_m2,
                             double dt_s) noexcept;
 
+/// What free_rigid_flow derives from J: the in-plane principal moment A, C = J_zz, the axis v of
+/// the smaller in-plane moment B, μ = 1/B − 1/A, and the 2 × 2 block for Ω = J⁻¹ L. A body's J
+/// is constant, so a caller that steps it many times derives these once (rigid_axes).
+struct RigidAxes {
+  double a = 0.0, c = 0.0, mu = 0.0;
+  Vec3 v = Vec3::Zero();
+  double jxx = 0.0, jyy = 0.0, jxy = 0.0, det = 0.0;
+};
+RigidAxes rigid_axes(const Mat3& inertia_kg_m2) noexcept;
+/// free_rigid_flow with the axes of inertia_kg_m2 given (bitwise the same result).
+RigidMotion free_rigid_flow(const Quat& p, const Vec3& omega_body_rad_s, const Mat3& inertia_kg_m2,
+                            const RigidAxes& axes, double dt_s) noexcept;
+
 /// Rotation matrix taking element-2-local components to element-1-local components
 /// (Sect. 4.3: "the rotation matrix R that translates e2's local frame to that of e1").
 inline Mat3 relative_rotation(const Quat& p1, const Quat& p2) noexcept {

@@ -15,6 +15,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/geom/quaternion.hpp"
+
 namespace qusi::model {
 
 using Vector = Eigen::VectorXd;
@@ -77,6 +79,8 @@ class Dynamics {
     throw std::logic_error("Dynamics::body_inertia(" + std::to_string(k) +
                            ") of a model without a gyroscopic group");
   }
+  /// geom::rigid_axes of body_inertia(k), which a model may keep rather than derive each step.
+  virtual geom::RigidAxes body_axes(int k) const { return geom::rigid_axes(body_inertia(k)); }
 };
 
 }  // namespace qusi::model

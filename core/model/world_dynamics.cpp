@@ -80,6 +80,10 @@ WorldDynamics::WorldDynamics(World& world) : world_(world) {
     if (world_.motion(e) == Motion::prescribed) prescribed_.push_back(e);
   }
   scratch_.resize(static_cast<std::size_t>(thread_count()));
+  if (gyroscopic()) {
+    for (const int e : world_.free_elements())
+      axes_.push_back(geom::rigid_axes(world_.body(e).inertia));
+  }
 }
 
 bool WorldDynamics::same_state(double t, const Vector& y, bool positions_only) const {

@@ -102,6 +102,7 @@ class WorldDynamics final : public Dynamics {
   Mat3 body_inertia(int k) const override {
     return world_.body(world_.free_elements()[static_cast<std::size_t>(k)]).inertia;
   }
+  geom::RigidAxes body_axes(int k) const override { return axes_[static_cast<std::size_t>(k)]; }
 
   World& world() noexcept { return world_; }
   const World& world() const noexcept { return world_; }
@@ -192,6 +193,7 @@ class WorldDynamics final : public Dynamics {
   std::vector<Frame> frames_;
   std::vector<double> inv_mass_, inv_spin_;  ///< per element; 0 when not free
   std::vector<int> prescribed_;              ///< elements of prescribed motion
+  std::vector<geom::RigidAxes> axes_;        ///< per free body, of its J (rigid equations)
   std::vector<Scratch> scratch_;             ///< one per thread
 
   // Contact slots: bonds first (by index), then collision contacts (by index).
