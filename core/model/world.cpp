@@ -149,12 +149,17 @@ World::World(WorldSpec spec)
       if (elements_[e].kind == ElementKind::coast) bondable[e] = 0;
     }
   }
-  BondDetectionParams bp;
-  bp.rel_tol = params_.bond.detection_rel_tol;
-  const BondDetectionResult found = detect_bonds(elements_, bondable, radius, bp);
-  for (const Bond& seed : found.bonds) {
-    if (motion_[seed.i] == Motion::fixed && motion_[seed.j] == Motion::fixed) continue;
-    bonds_.push_back(make_bond(seed));
+  // The seeds are freed before the candidates are built, and bonds_ is allocated once at its
+  // size: grown by doubling it would hold up to twice the bonds, and both copies while it moves.
+  {
+    BondDetectionParams bp;
+    bp.rel_tol = params_.bond.detection_rel_tol;
+    const BondDetectionResult found = detect_bonds(elements_, bondable, radius, bp);
+    bonds_.reserve(found.bonds.size());
+    for (const Bond& seed : found.bonds) {
+      if (motion_[seed.i] == Motion::fixed && motion_[seed.j] == Motion::fixed) continue;
+      bonds_.push_back(make_bond(seed));
+    }
   }
 
   double r_max = 0.0;
@@ -246,18 +251,29 @@ void World::refresh_candidates(double t, const Vector& y) {
     centres[e] = radius * geom::centroid_unit(candidate_attitudes_[e]);
     reach[e] = bodies_[e].bounding_radius_m + 0.5 * skin_m_;
   }
-  std::vector<std::pair<int, int>> pairs = touching_balls(centres, reach);
-  // Bonded pairs interact through the bond; two immovable elements need no contact.
+  // Bonded pairs interact through the bond; two immovable elements need no contact. They are
+  // dropped as the broad phase finds them, so that only candidates are stored: in a bonded sheet
+  // nearly every touching pair is bonded (3 pairs per element), and storing them all, then a
+  // CollisionContact for each, held ~400 B per element at 10^6 elements (docs/scaling.md). The
+  // pairs are then sorted, as touching_balls sorts them: the same candidates in the same order.
   std::vector<std::pair<int, int>> bonded;
   bonded.reserve(bonds_.size());
   for (const BondContact& b : bonds_) bonded.emplace_back(b.i, b.j);
   std::sort(bonded.begin(), bonded.end());
+  std::vector<std::pair<int, int>> pairs;
+  visit_touching_balls(centres, reach, [&](int i, int j) {
+    if (motion_[i] == Motion::fixed && motion_[j] == Motion::fixed) return true;
+    if (std::binary_search(bonded.begin(), bonded.end(), std::make_pair(i, j))) return true;
+    pairs.emplace_back(i, j);
+    return true;
+  });
+  bonded = {};
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
   std::vector<CollisionContact> next;
   next.reserve(pairs.size());
   auto old = collisions_.begin();
   for (const auto& [i, j] : pairs) {
-    if (motion_[i] == Motion::fixed && motion_[j] == Motion::fixed) continue;
-    if (std::binary_search(bonded.begin(), bonded.end(), std::make_pair(i, j))) continue;
     CollisionContact c;
     c.i = i;
     c.j = j;
