@@ -496,7 +496,10 @@ void RunWriter::write_frame_data(std::int64_t step, double t, const Vector& y,
   const World& world = dynamics.world();
   const double radius = world.params().planet.radius_m;
   std::vector<double> q, w, ll, v;
-  q.reserve(4 * m.n);
+  q.reserve(4 * static_cast<std::size_t>(m.n));
+  w.reserve(3 * static_cast<std::size_t>(m.n));
+  ll.reserve(2 * static_cast<std::size_t>(m.n));
+  v.reserve(2 * static_cast<std::size_t>(m.n));
   for (int e = 0; e < m.n; ++e) {
     const Quat a = world.attitude(e, t, y);
     const Vec3 om = world.omega(e, t, y);
@@ -524,23 +527,33 @@ void RunWriter::write_frame_data(std::int64_t step, double t, const Vector& y,
   const auto start = static_cast<std::int64_t>(m.ds("contacts/bond").rows());
   m.ds("contacts/frame_start").append(std::span<const std::int64_t>(&start, 1));
   if (!rows.empty()) {
-    std::vector<std::int64_t> pair;
-    std::vector<std::uint8_t> bond;
-    std::vector<double> cols[7];
-    for (const ContactRow& r : rows) {
-      pair.push_back(r.i);
-      pair.push_back(r.j);
-      bond.push_back(r.bond ? 1 : 0);
-      const double vals[7] = {r.durability, r.overlap_offset_m2, r.overlap_area_m2, r.sigma_n_Pa,
-                              r.sigma_s_Pa, r.normal_force_N,    r.energy_J};
-      for (int c = 0; c < 7; ++c) cols[c].push_back(vals[c]);
+    // One column at a time, each allocated once at its size: a frame of 10^6 elements has 3e6
+    // contact rows, and nine columns held together beside the rows would double the frame's
+    // memory (docs/scaling.md).
+    {
+      std::vector<std::int64_t> pair;
+      pair.reserve(2 * rows.size());
+      for (const ContactRow& r : rows) pair.insert(pair.end(), {r.i, r.j});
+      m.ds("contacts/pair").append(std::span<const std::int64_t>(pair));
     }
-    m.ds("contacts/pair").append(std::span<const std::int64_t>(pair));
-    m.ds("contacts/bond").append(std::span<const std::uint8_t>(bond));
-    const char* names[7] = {"durability", "overlap_offset_m2", "overlap_area_m2", "sigma_n_Pa",
-                            "sigma_s_Pa", "normal_force_N",    "energy_J"};
-    for (int c = 0; c < 7; ++c) {
-      m.ds(std::string("contacts/") + names[c]).append(std::span<const double>(cols[c]));
+    {
+      std::vector<std::uint8_t> bond;
+      bond.reserve(rows.size());
+      for (const ContactRow& r : rows) bond.push_back(r.bond ? 1 : 0);
+      m.ds("contacts/bond").append(std::span<const std::uint8_t>(bond));
+    }
+    const std::pair<const char*, double ContactRow::*> cols[7] = {
+        {"durability", &ContactRow::durability},
+        {"overlap_offset_m2", &ContactRow::overlap_offset_m2},
+        {"overlap_area_m2", &ContactRow::overlap_area_m2},
+        {"sigma_n_Pa", &ContactRow::sigma_n_Pa},
+        {"sigma_s_Pa", &ContactRow::sigma_s_Pa},
+        {"normal_force_N", &ContactRow::normal_force_N},
+        {"energy_J", &ContactRow::energy_J}};
+    std::vector<double> col(rows.size());
+    for (const auto& [name, member] : cols) {
+      for (std::size_t k = 0; k < rows.size(); ++k) col[k] = rows[k].*member;
+      m.ds(std::string("contacts/") + name).append(std::span<const double>(col));
     }
   }
 
@@ -550,6 +563,8 @@ void RunWriter::write_frame_data(std::int64_t step, double t, const Vector& y,
   if (!world.bonds().empty()) {
     std::vector<std::int64_t> ids;
     std::vector<double> dur;
+    ids.reserve(4 * world.bonds().size());
+    dur.reserve(world.bonds().size());
     for (const BondContact& b : world.bonds()) {
       ids.insert(ids.end(), {b.i, b.j, b.side_i, b.side_j});
       dur.push_back(b.durability);
