@@ -857,6 +857,35 @@ TEST(CaseExamples, SheetWind) {
   }
 }
 
+// The scale case (issue 14): sheet-wind's lattice at 1000 x 1000, short, with a frame at the
+// end. CI never builds its 10^6 elements (a gigabyte, minutes); the dt check runs on the same
+// lattice at 100 x 100. A larger sample of the same perturbation has a stiffer extreme: the
+// stiffest contact has omega = 1.512 rad/s at 10^4 elements, 1.553 at 1e5 and 1.58 at 10^6
+// (bench/bench_halo), so the check asks for dt <= 0.5/omega with omega 1.1 times the 10^4 value.
+TEST(CaseExamples, Sheet1m) {
+  CaseConfig c = read_case_file(kSourceDir / "cases/sheet-1m.toml");
+  EXPECT_EQ(c.name, "sheet-1m");
+  EXPECT_EQ(c.elements.source, ElementSource::lattice);
+  EXPECT_EQ(c.elements.lattice.rows, 1000);
+  EXPECT_EQ(c.elements.lattice.cols, 1000);
+  const CaseConfig wind = read_case_file(kSourceDir / "cases/sheet-wind.toml");
+  EXPECT_EQ(c.elements.lattice.side_m, wind.elements.lattice.side_m);
+  EXPECT_EQ(c.elements.lattice.perturbation, wind.elements.lattice.perturbation);
+  EXPECT_EQ(c.time.dt_s, wind.time.dt_s);
+  // Short, and a full frame at the end: the last step falls on the output interval.
+  const double steps = c.time.t_end_s / c.time.dt_s;
+  EXPECT_LE(steps, 20.0);
+  EXPECT_EQ(std::fmod(c.time.t_end_s, c.output.interval_s), 0.0);
+  c.elements.lattice.rows = 100;
+  c.elements.lattice.cols = 100;
+  const model::World w(make_world_spec(c));
+  EXPECT_EQ(w.bonds().size(), static_cast<std::size_t>(100 * 99 + 99 * (2 * 100 - 1)));
+  const double omega = std::sqrt(w.max_stiffness_rate2());
+  EXPECT_LE(c.time.dt_s, 0.5 / (1.1 * omega));
+  const Vec3 centre = geom::centroid_unit(w.element(0).attitude0);
+  EXPECT_EQ(w.forcing().wind.sample_en(centre, 0.0), Vec2(15.0, 0.0));
+}
+
 // The control-driven sheet (issue 11): the first element of each row is a control element, the
 // last a coast element; wind and ocean drag off.
 TEST(CaseExamples, SheetControl) {

@@ -1,9 +1,9 @@
 // `--check-contacts` (issue 10) on the case library: every shipped case runs, shortened to at most
 // 300 steps, with the brute-force contact check after every step, and none reports an overlapping
 // pair without a bond or a collision candidate. Cases whose data must be generated first (the
-// Bering Strait mesh of `qusi mesh`) are skipped only when that data is missing, and the test
-// names them. The check's own wiring is pinned too: a run whose candidates are dropped stops with
-// a RunFault naming the pair, the time and the area.
+// Bering Strait mesh of `qusi mesh`) are skipped only when that data is missing, the 10^6-element
+// scale case always, and the test names them. The check's own wiring is pinned too: a run whose
+// candidates are dropped stops with a RunFault naming the pair, the time and the area.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,11 +20,18 @@ namespace {
 
 // The shipped cases that need generated data, and the data.
 const std::set<std::string> kNeedsGeneratedData = {"bering-wind"};
+// The scale case (10^6 elements, issue 14): one brute-force check is 5e11 pair tests, and the
+// world alone takes a gigabyte; sheet-wind checks the same lattice at 1,024 elements.
+const std::set<std::string> kTooLarge = {"sheet-1m"};
 
 TEST(CheckContacts, EveryShippedCasePassesShortened) {
   int run = 0;
   std::vector<std::string> skipped;
   for (const std::string& name : cases::case_names()) {
+    if (kTooLarge.count(name)) {
+      skipped.push_back(name + " (too large for the O(N^2) check)");
+      continue;
+    }
     cases::CaseConfig config;
     try {
       config = *cases::find_case(name);
@@ -58,7 +65,8 @@ TEST(CheckContacts, EveryShippedCasePassesShortened) {
   for (const std::string& s : skipped) std::cout << "skipped: " << s << "\n";
   // Every case ran but those that need generated data and do not have it.
   EXPECT_EQ(run + static_cast<int>(skipped.size()), static_cast<int>(cases::case_names().size()));
-  EXPECT_GE(run, static_cast<int>(cases::case_names().size() - kNeedsGeneratedData.size()));
+  EXPECT_GE(run, static_cast<int>(cases::case_names().size() - kNeedsGeneratedData.size() -
+                                  kTooLarge.size()));
 }
 
 TEST(CheckContacts, ADroppedCandidateStopsTheRunNamingPairTimeAndArea) {
