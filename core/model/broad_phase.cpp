@@ -45,17 +45,24 @@ void visit_cells(std::span<const geom::Vec3> centres, std::span<const double> ra
   std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
     return std::tie(a.key, a.e) < std::tie(b.key, b.e);
   });
+  // One cursor per neighbouring column (dx, dy): the start of the run of cells (x+dx, y+dy, z-1)
+  // only moves forward as the entries are visited in key order (adding a fixed offset to every
+  // key keeps their lexicographic order), so the cursors replace a binary search over all
+  // entries per entry and column, a cache miss per step at 10^6 elements.
+  std::array<std::vector<Entry>::const_iterator, 6> cursor;
+  cursor.fill(entries.cbegin());
   for (const Entry& a : entries) {
+    int column = 0;
     for (std::int64_t dx = 0; dx <= 1; ++dx) {
-      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+      for (std::int64_t dy = -1; dy <= 1; ++dy, ++column) {
         // Cells (x+dx, y+dy, z-1 .. z+1) are one contiguous run of the sorted order. Scanning
         // dx = 0, 1 from every entry meets a pair in neighbouring x once (from the lower x) and a
         // pair in the same x twice; the second is dropped below.
         const Key lo = {a.key[0] + dx, a.key[1] + dy, a.key[2] - 1};
         const Key hi = {a.key[0] + dx, a.key[1] + dy, a.key[2] + 1};
-        auto it = std::lower_bound(entries.begin(), entries.end(), lo,
-                                   [](const Entry& x, const Key& k) { return x.key < k; });
-        for (; it != entries.end() && it->key <= hi; ++it) {
+        auto& start = cursor[static_cast<std::size_t>(column)];
+        while (start != entries.cend() && start->key < lo) ++start;
+        for (auto it = start; it != entries.cend() && it->key <= hi; ++it) {
           const int b = it->e;
           if (b == a.e) continue;
           if (dx == 0 && b < a.e) continue;  // same x: keep the visit from the smaller index
