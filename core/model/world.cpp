@@ -256,18 +256,30 @@ void World::refresh_candidates(double t, const Vector& y) {
   // nearly every touching pair is bonded (3 pairs per element), and storing them all, then a
   // CollisionContact for each, held ~400 B per element at 10^6 elements (docs/scaling.md). The
   // pairs are then sorted, as touching_balls sorts them: the same candidates in the same order.
-  std::vector<std::pair<int, int>> bonded;
-  bonded.reserve(bonds_.size());
-  for (const BondContact& b : bonds_) bonded.emplace_back(b.i, b.j);
-  std::sort(bonded.begin(), bonded.end());
+  // Bond partners j > i of each element i (offsets into one array): a pair's lookup scans the
+  // few bonds of one element, where a binary search of all bonded pairs missed the cache at every
+  // level (most of the refresh's time at 10^6 elements).
+  std::vector<int> first(static_cast<std::size_t>(n) + 1, 0);
+  for (const BondContact& b : bonds_) ++first[static_cast<std::size_t>(b.i) + 1];
+  for (int e = 0; e < n; ++e) first[e + 1] += first[e];
+  std::vector<int> partner(bonds_.size());
+  {
+    std::vector<int> fill(first.begin(), first.end() - 1);
+    for (const BondContact& b : bonds_) partner[fill[b.i]++] = b.j;
+  }
+  const auto bonded = [&](int i, int j) {
+    return std::find(partner.begin() + first[i], partner.begin() + first[i + 1], j) !=
+           partner.begin() + first[i + 1];
+  };
   std::vector<std::pair<int, int>> pairs;
   visit_touching_balls(centres, reach, [&](int i, int j) {
     if (motion_[i] == Motion::fixed && motion_[j] == Motion::fixed) return true;
-    if (std::binary_search(bonded.begin(), bonded.end(), std::make_pair(i, j))) return true;
+    if (bonded(i, j)) return true;
     pairs.emplace_back(i, j);
     return true;
   });
-  bonded = {};
+  first = {};
+  partner = {};
   std::sort(pairs.begin(), pairs.end());
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
   std::vector<CollisionContact> next;
