@@ -12,11 +12,16 @@
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <numeric>
+#include <random>
 
 #include "cases/lattice.hpp"
+#include "core/geom/quaternion.hpp"
+#include "core/geom/sfc.hpp"
 #include "core/model/parallel.hpp"
 #include "core/model/world.hpp"
 #include "core/model/world_dynamics.hpp"
@@ -26,7 +31,11 @@ namespace {
 
 using namespace qusi;
 
-model::WorldSpec sheet_spec(int n_side, bool bonded) {
+/// How the sheet's elements are numbered: the lattice's rows (its builder's order), shuffled (as
+/// an element file of no particular order would be), or along the Hilbert curve.
+enum class Order { rows, shuffled, hilbert };
+
+model::WorldSpec sheet_spec(int n_side, bool bonded, Order order = Order::rows) {
   cases::HexLatticeSpec ls;
   ls.rows = ls.cols = n_side;
   ls.side_m = 1000.0;
@@ -42,6 +51,20 @@ model::WorldSpec sheet_spec(int n_side, bool bonded) {
   ws.forcing.wind = model::make_forcing_field(wind);
   ws.nominal_dt_s = 0.25;
   if (!bonded) ws.bondable.assign(ws.elements.size(), 0);
+  if (order != Order::rows) {
+    std::vector<int> perm(ws.elements.size());
+    std::iota(perm.begin(), perm.end(), 0);
+    if (order == Order::shuffled) {
+      std::shuffle(perm.begin(), perm.end(), std::mt19937(11));
+    } else {
+      std::vector<geom::Vec3> units;
+      for (const model::Element& e : ws.elements) units.push_back(geom::centroid_unit(e.attitude0));
+      perm = geom::sfc_order(units, geom::SfcCurve::hilbert);
+    }
+    std::vector<model::Element> sorted;
+    for (const int k : perm) sorted.push_back(ws.elements[static_cast<std::size_t>(k)]);
+    ws.elements = std::move(sorted);
+  }
   return ws;
 }
 
@@ -50,10 +73,10 @@ std::size_t heap_bytes() {
 }
 
 void run_steps(benchmark::State& state, const std::string& integrator, int n_side, bool bonded,
-               int threads) {
+               int threads, Order order = Order::rows) {
   model::set_thread_count(threads);
   const std::size_t heap0 = heap_bytes();
-  auto world = std::make_unique<model::World>(sheet_spec(n_side, bonded));
+  auto world = std::make_unique<model::World>(sheet_spec(n_side, bonded, order));
   auto dyn = std::make_unique<model::WorldDynamics>(*world);
   model::Vector y = world->initial_state();
   auto stepper = integrators::make_stepper(integrator);
@@ -106,6 +129,17 @@ BENCHMARK(BM_SheetTextEuler)
     ->ArgNames({"side", "bonded", "threads"})
     ->ArgsProduct({{1000}, {1, 0}, {1, 2}})
     ->Iterations(5)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// Memory locality: the bonded 1e5 sheet, one thread, numbered by rows, shuffled, or along the
+// Hilbert curve (0, 1, 2). Contacts are kept in (i, j) order, so they follow the numbering.
+void BM_SheetOrder(benchmark::State& state) {
+  run_steps(state, "text-euler", 316, true, 1, static_cast<Order>(state.range(0)));
+}
+BENCHMARK(BM_SheetOrder)
+    ->ArgName("order")
+    ->DenseRange(0, 2)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 

@@ -1,6 +1,7 @@
 #include "core/model/world.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -10,6 +11,7 @@
 #include "core/model/broad_phase.hpp"
 #include "core/model/contact_check.hpp"
 #include "core/model/errors.hpp"
+#include "core/model/parallel.hpp"
 
 namespace qusi::model {
 
@@ -371,17 +373,24 @@ CollisionContact& World::ensure_candidate(int i, int j) {
 bool World::candidates_stale(double t, const Vector& y) const {
   const double radius = params_.planet.radius_m;
   const double limit = 0.5 * skin_m_;
-  for (int e = 0; e < size(); ++e) {
-    if (motion_[e] == Motion::fixed) continue;
-    const Quat q = attitude(e, t, y);
-    const Quat& q0 = candidate_attitudes_[e];
-    // Any point of the element moves by at most |Δc| + r_b · (rotation angle between the two
-    // attitudes): the centroid term and the term of the element's own extent.
-    const double dc = radius * (geom::centroid_unit(q) - geom::centroid_unit(q0)).norm();
-    const double rot = q0.angularDistance(q);
-    if (dc + bodies_[e].bounding_radius_m * rot > limit) return true;
-  }
-  return false;
+  // Threads over chunks of elements; the answer (some element moved too far) does not depend on
+  // which finds it first, so one shared flag is enough and stops the others early.
+  std::atomic<bool> stale{false};
+  for_each_chunk(
+      static_cast<std::size_t>(size()), [&](std::size_t, std::size_t begin, std::size_t end) {
+        for (std::size_t k = begin; k < end && !stale.load(std::memory_order_relaxed); ++k) {
+          const int e = static_cast<int>(k);
+          if (motion_[e] == Motion::fixed) continue;
+          const Quat q = attitude(e, t, y);
+          const Quat& q0 = candidate_attitudes_[e];
+          // Any point of the element moves by at most |Δc| + r_b · (rotation angle between the two
+          // attitudes): the centroid term and the term of the element's own extent.
+          const double dc = radius * (geom::centroid_unit(q) - geom::centroid_unit(q0)).norm();
+          const double rot = q0.angularDistance(q);
+          if (dc + bodies_[e].bounding_radius_m * rot > limit) stale.store(true);
+        }
+      });
+  return stale.load();
 }
 
 std::vector<double> World::element_stiffness_rate2() const {

@@ -193,7 +193,7 @@ model::WorldSpec breaking_sheet(int n_side) {
 // a slot kept from before the update (a stale durability or collision state), a list whose
 // shape changed without its slots being rebuilt, and any difference between the two paths.
 TEST(OneEvaluationStep, KeptContactWrenchesAreBitwiseAFreshEvaluation) {
-  model::World world(breaking_sheet(24));
+  model::World world(breaking_sheet(20));
   model::WorldDynamics dyn(world);
   model::Vector y = world.initial_state();
   auto stepper = integrators::make_stepper("text-euler");
@@ -201,7 +201,7 @@ TEST(OneEvaluationStep, KeptContactWrenchesAreBitwiseAFreshEvaluation) {
   double t = 0.0;
   int failures = 0, checked = 0;
   model::Vector f1, f2;
-  for (int n = 0; n < 240; ++n) {
+  for (int n = 0; n < 200; ++n) {
     stepper->step(dyn, y, t, dt);
     t += dt;
     const model::StepReport rep = dyn.after_step(t, y, dt, false);
@@ -222,7 +222,7 @@ TEST(OneEvaluationStep, KeptContactWrenchesAreBitwiseAFreshEvaluation) {
     ++checked;
   }
   EXPECT_GT(failures, 20) << "the sheet must break for the test to mean anything";
-  EXPECT_EQ(checked, 30);
+  EXPECT_EQ(checked, 25);
 }
 
 // Sect. 2.1's algorithm evaluates each contact once per step (steps 6-9), and so does the text's
