@@ -25,6 +25,14 @@ double collision_energy(const CollisionSpec& spec, const CollisionState& state,
 
 namespace {
 
+// tanh(x), with the call skipped where its value is 1 in double precision: 1 − tanh(x) ≈ 2e^{−2x}
+// is below half an ulp of 1 (2^−54) from x ≈ 19.1, and glibc's tanh itself returns 1 from
+// x = 22 on, so the result is bitwise the same. A sliding contact (f_stop ≫ f_max, eq 21) is
+// always there, and the call costs ~30 ns of a ~180 ns collision.
+inline double saturating_tanh(double x) noexcept {
+  return x >= 22.0 ? 1.0 : std::tanh(x);
+}
+
 // Force opposing a relative velocity component vc along unit u at point x, capped at f_max and at
 // the force that would stop that component within one cap time (eq 21-23). Added to element 1
 // (element 2 gets the opposite); returns the dissipated power.
@@ -36,7 +44,7 @@ namespace {
   const double m = spec.cap == FrictionCap::effective_mass ? effective_mass_kg(b1, b2, x, u)
                                                            : std::min(spec.mass1_kg, spec.mass2_kg);
   const double f_stop = m * std::abs(vc) / spec.cap_time_s;
-  const double f = spec.law == FrictionLaw::regularised ? f_max * std::tanh(f_stop / f_max)
+  const double f = spec.law == FrictionLaw::regularised ? f_max * saturating_tanh(f_stop / f_max)
                                                         : std::min(f_max, f_stop);
   // Element 2 moves at +vc relative to element 1 along u: element 2 is pushed back along −u,
   // element 1 dragged along +u.
