@@ -496,82 +496,97 @@ void RunWriter::write_frame_data(std::int64_t step, double t, const Vector& y,
   Impl& m = *impl_;
   const World& world = dynamics.world();
   const double radius = world.params().planet.radius_m;
-  std::vector<double> q, w, ll, v;
-  q.reserve(4 * static_cast<std::size_t>(m.n));
-  w.reserve(3 * static_cast<std::size_t>(m.n));
-  ll.reserve(2 * static_cast<std::size_t>(m.n));
-  v.reserve(2 * static_cast<std::size_t>(m.n));
-  for (int e = 0; e < m.n; ++e) {
-    const Quat a = world.attitude(e, t, y);
-    const Vec3 om = world.omega(e, t, y);
-    for (int c = 0; c < 4; ++c) q.push_back(a.coeffs()[c]);
-    for (int c = 0; c < 3; ++c) w.push_back(om[c]);
-    const geom::LonLat p = geom::lonlat_from_unit(geom::centroid_unit(a));
-    ll.push_back(geom::rad_to_deg(p.lon_rad));
-    ll.push_back(geom::rad_to_deg(p.lat_rad));
-    const Vec2 ven = velocity_en_from_omega(a, om, radius);
-    v.push_back(ven.x());
-    v.push_back(ven.y());
-  }
   const std::int64_t step_v = step;
   m.ds("frames/t_s").append(std::span<const double>(&t, 1));
   m.ds("frames/step").append(std::span<const std::int64_t>(&step_v, 1));
-  m.ds("frames/q_xyzw").append(std::span<const double>(q));
-  m.ds("frames/omega_rad_s").append(std::span<const double>(w));
-  m.ds("frames/lonlat_deg").append(std::span<const double>(ll));
-  m.ds("frames/velocity_en_m_s").append(std::span<const double>(v));
+  {
+    // The per-element series one at a time, each in one buffer of its size (a frame's row),
+    // and each value computed as before: at 10^6 elements the four together were 88 MB.
+    std::vector<double> col;
+    const auto series = [&](const char* name, int width, const auto& fill) {
+      col.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(m.n));
+      for (int e = 0; e < m.n; ++e) {
+        fill(e, world.attitude(e, t, y), &col[static_cast<std::size_t>(width) * e]);
+      }
+      m.ds(name).append(std::span<const double>(col));
+    };
+    series("frames/q_xyzw", 4, [&](int, const Quat& a, double* out) {
+      for (int c = 0; c < 4; ++c) out[c] = a.coeffs()[c];
+    });
+    series("frames/omega_rad_s", 3, [&](int e, const Quat&, double* out) {
+      const Vec3 om = world.omega(e, t, y);
+      for (int c = 0; c < 3; ++c) out[c] = om[c];
+    });
+    series("frames/lonlat_deg", 2, [&](int, const Quat& a, double* out) {
+      const geom::LonLat p = geom::lonlat_from_unit(geom::centroid_unit(a));
+      out[0] = geom::rad_to_deg(p.lon_rad);
+      out[1] = geom::rad_to_deg(p.lat_rad);
+    });
+    series("frames/velocity_en_m_s", 2, [&](int e, const Quat& a, double* out) {
+      const Vec2 ven = velocity_en_from_omega(a, world.omega(e, t, y), radius);
+      out[0] = ven.x();
+      out[1] = ven.y();
+    });
+  }
   m.ds("frames/y").append(std::span<const double>(y.data(), static_cast<std::size_t>(y.size())));
   const double dmg = world.damage_loss_J();
   m.ds("frames/damage_loss_J").append(std::span<const double>(&dmg, 1));
 
-  const std::vector<ContactRow> rows = dynamics.contact_rows(t, y);
+  // The contact and bond series are appended in blocks of kBlockRows rows (a multiple of the
+  // 512-row chunks): a frame of 10^6 elements has 3e6 contact rows, and holding them whole
+  // (72 B each, and each column beside them) was most of a frame's memory (docs/scaling.md).
+  // The datasets hold the same values as when each was appended at once.
+  constexpr std::size_t kBlockRows = std::size_t{1} << 16;
   const auto start = static_cast<std::int64_t>(m.ds("contacts/bond").rows());
   m.ds("contacts/frame_start").append(std::span<const std::int64_t>(&start, 1));
-  if (!rows.empty()) {
-    // One column at a time, each allocated once at its size: a frame of 10^6 elements has 3e6
-    // contact rows, and nine columns held together beside the rows would double the frame's
-    // memory (docs/scaling.md).
-    {
-      std::vector<std::int64_t> pair;
-      pair.reserve(2 * rows.size());
-      for (const ContactRow& r : rows) pair.insert(pair.end(), {r.i, r.j});
-      m.ds("contacts/pair").append(std::span<const std::int64_t>(pair));
-    }
-    {
-      std::vector<std::uint8_t> bond;
-      bond.reserve(rows.size());
-      for (const ContactRow& r : rows) bond.push_back(r.bond ? 1 : 0);
-      m.ds("contacts/bond").append(std::span<const std::uint8_t>(bond));
-    }
+  {
+    std::vector<std::int64_t> pair;
+    std::vector<std::uint8_t> bond;
+    std::vector<double> col;
     const std::pair<const char*, double ContactRow::*> cols[7] = {
-        {"durability", &ContactRow::durability},
-        {"overlap_offset_m2", &ContactRow::overlap_offset_m2},
-        {"overlap_area_m2", &ContactRow::overlap_area_m2},
-        {"sigma_n_Pa", &ContactRow::sigma_n_Pa},
-        {"sigma_s_Pa", &ContactRow::sigma_s_Pa},
-        {"normal_force_N", &ContactRow::normal_force_N},
-        {"energy_J", &ContactRow::energy_J}};
-    std::vector<double> col(rows.size());
-    for (const auto& [name, member] : cols) {
-      for (std::size_t k = 0; k < rows.size(); ++k) col[k] = rows[k].*member;
-      m.ds(std::string("contacts/") + name).append(std::span<const double>(col));
-    }
+        {"contacts/durability", &ContactRow::durability},
+        {"contacts/overlap_offset_m2", &ContactRow::overlap_offset_m2},
+        {"contacts/overlap_area_m2", &ContactRow::overlap_area_m2},
+        {"contacts/sigma_n_Pa", &ContactRow::sigma_n_Pa},
+        {"contacts/sigma_s_Pa", &ContactRow::sigma_s_Pa},
+        {"contacts/normal_force_N", &ContactRow::normal_force_N},
+        {"contacts/energy_J", &ContactRow::energy_J}};
+    dynamics.visit_contact_rows(t, y, kBlockRows, [&](std::span<const ContactRow> rows) {
+      pair.clear();
+      bond.clear();
+      for (const ContactRow& r : rows) {
+        pair.insert(pair.end(), {r.i, r.j});
+        bond.push_back(r.bond ? 1 : 0);
+      }
+      m.ds("contacts/pair").append(std::span<const std::int64_t>(pair));
+      m.ds("contacts/bond").append(std::span<const std::uint8_t>(bond));
+      col.resize(rows.size());
+      for (const auto& [name, member] : cols) {
+        for (std::size_t k = 0; k < rows.size(); ++k) col[k] = rows[k].*member;
+        m.ds(name).append(std::span<const double>(col));
+      }
+    });
   }
 
   // Restart data: bonds, collision memory, stepper state, event count.
   const auto bstart = static_cast<std::int64_t>(m.ds("restart/bond_durability").rows());
   m.ds("restart/bond_start").append(std::span<const std::int64_t>(&bstart, 1));
-  if (!world.bonds().empty()) {
+  {
+    const std::vector<BondContact>& bonds = world.bonds();
     std::vector<std::int64_t> ids;
     std::vector<double> dur;
-    ids.reserve(4 * world.bonds().size());
-    dur.reserve(world.bonds().size());
-    for (const BondContact& b : world.bonds()) {
-      ids.insert(ids.end(), {b.i, b.j, b.side_i, b.side_j});
-      dur.push_back(b.durability);
+    for (std::size_t begin = 0; begin < bonds.size(); begin += kBlockRows) {
+      const std::size_t end = std::min(bonds.size(), begin + kBlockRows);
+      ids.clear();
+      dur.clear();
+      for (std::size_t k = begin; k < end; ++k) {
+        const BondContact& b = bonds[k];
+        ids.insert(ids.end(), {b.i, b.j, b.side_i, b.side_j});
+        dur.push_back(b.durability);
+      }
+      m.ds("restart/bonds").append(std::span<const std::int64_t>(ids));
+      m.ds("restart/bond_durability").append(std::span<const double>(dur));
     }
-    m.ds("restart/bonds").append(std::span<const std::int64_t>(ids));
-    m.ds("restart/bond_durability").append(std::span<const double>(dur));
   }
   const auto mstart = static_cast<std::int64_t>(m.ds("restart/memory_from_bond").rows());
   m.ds("restart/memory_start").append(std::span<const std::int64_t>(&mstart, 1));

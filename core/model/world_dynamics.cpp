@@ -817,24 +817,42 @@ EnergySnapshot WorldDynamics::energies(double t, const Vector& y) {
   return s;
 }
 
-std::vector<ContactRow> WorldDynamics::contact_rows(double t, const Vector& y) {
-  std::vector<ContactRow> rows;
+void WorldDynamics::visit_contact_rows(
+    double t, const Vector& y, std::size_t block_rows,
+    const std::function<void(std::span<const ContactRow>)>& visit) {
+  std::vector<ContactRow> block;
+  block.reserve(std::max<std::size_t>(block_rows, 1));
+  const auto add = [&](const ContactRow& row) {
+    block.push_back(row);
+    if (block.size() >= block_rows) {
+      visit(std::span<const ContactRow>(block));
+      block.clear();
+    }
+  };
   ensure_frames(t, y);
   Scratch& scratch = scratch_[0];
   for (const BondContact& b : cworld().bonds()) {
     const PairFrame pf = pair_frame(b.i, b.j);
     const auto r = contact::bond_force(b.spec, bond_geometry(b, pf), b.durability);
-    rows.push_back({b.i, b.j, true, b.durability, 0.0, 0.0, r.sigma_n_Pa, r.sigma_s_Pa,
-                    r.normal_force_N, r.energy_J});
+    add({b.i, b.j, true, b.durability, 0.0, 0.0, r.sigma_n_Pa, r.sigma_s_Pa, r.normal_force_N,
+         r.energy_J});
   }
   for (const CollisionContact& c : cworld().collisions()) {
     if (!in_reach(c) && !c.has_memory) continue;
     const PairFrame pf = pair_frame(c.i, c.j);
     const auto r = evaluate_collision(c, pf, c.state, scratch);
     if (!r.overlap && !c.has_memory) continue;
-    rows.push_back({c.i, c.j, false, c.state.durability, c.state.overlap_offset_m2, r.area_m2,
-                    r.sigma_n_Pa, 0.0, r.normal_force_N, r.energy_J});
+    add({c.i, c.j, false, c.state.durability, c.state.overlap_offset_m2, r.area_m2, r.sigma_n_Pa,
+         0.0, r.normal_force_N, r.energy_J});
   }
+  if (!block.empty()) visit(std::span<const ContactRow>(block));
+}
+
+std::vector<ContactRow> WorldDynamics::contact_rows(double t, const Vector& y) {
+  std::vector<ContactRow> rows;
+  visit_contact_rows(t, y, std::size_t{1} << 12, [&](std::span<const ContactRow> block) {
+    rows.insert(rows.end(), block.begin(), block.end());
+  });
   return rows;
 }
 

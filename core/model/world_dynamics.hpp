@@ -24,6 +24,8 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <vector>
 
 #include "core/geom/polygon.hpp"
@@ -108,6 +110,12 @@ class WorldDynamics final : public Dynamics {
   const World& world() const noexcept { return world_; }
 
   EnergySnapshot energies(double t, const Vector& y);
+  /// The contacts at (t, y) as rows, in contact order (bonds, then collision contacts that
+  /// touch or remember), handed to `visit` in blocks of at most `block_rows` rows, so that a
+  /// frame of 3e6 contacts never holds all its rows at once (docs/scaling.md).
+  void visit_contact_rows(double t, const Vector& y, std::size_t block_rows,
+                          const std::function<void(std::span<const ContactRow>)>& visit);
+  /// All of them in one vector (small worlds: tests and verification).
   std::vector<ContactRow> contact_rows(double t, const Vector& y);
   const ContainmentReport& containment() const noexcept { return containment_; }
   /// The contacts as after_step last left them (zeros before the first step).
