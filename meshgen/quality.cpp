@@ -223,7 +223,8 @@ QualityReport assess(const MeshResult& m, double radius_m) {
     element_ratio[e] = std::min(element_ratio[e], r);
     element_w2[e] = std::max(element_w2[e], rate2);
   };
-  for (const auto& b : world.bonds()) add(b.i, b.j, model::bond_rate_stiffness_N_m(b.spec));
+  for (const auto& b : world.bonds())
+    add(b.i, b.j, model::bond_rate_stiffness_N_m(world.bond_spec(b)));
   for (const auto& c : world.collisions()) {
     add(c.i, c.j, model::collision_rate_stiffness_N_m(c.spec));
   }

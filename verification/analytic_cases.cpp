@@ -315,7 +315,7 @@ double relative_speed(const World& w, double t, const Vector& y) {
 // ω of the pair from the model's own bond, used only as the unit that turns Δ̇ into metres.
 double model_bond_omega(const World& w) {
   const model::BondContact& b = w.bonds().front();
-  return std::sqrt(b.spec.k_normal_N_m2 * b.spec.width_m *
+  return std::sqrt(b.k_normal_N_m2 * b.width_m *
                    (1.0 / w.body(b.i).mass_kg + 1.0 / w.body(b.j).mass_kg));
 }
 
@@ -409,7 +409,7 @@ double scissor_omega(const cases::CaseConfig& c) {
 // same formula, k a³/(c I) with the bond's k and the body's I) is only the unit of the rate terms.
 std::vector<double> scissor_measure(const World& w, double t, const Vector& y) {
   const double lever = w.body(0).bounding_radius_m;
-  const auto& spec = w.bonds().front().spec;
+  const contact::BondSpec spec = w.bond_spec(w.bonds().front());
   const double c = spec.couple == contact::BondCouple::distributed ? 6.0 : 2.0;
   const double om = std::sqrt(spec.k_normal_N_m2 * std::pow(spec.width_m, 3) /
                               (c * w.body(0).spin_inertia_kg_m2));

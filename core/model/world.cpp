@@ -176,9 +176,12 @@ BondContact World::make_bond(const Bond& seed) const {
   b.side_j = seed.side_j;
   const Element& ei = elements_[seed.i];
   const Element& ej = elements_[seed.j];
-  b.spec = bond_spec_between(ei, seed.side_i, ej, seed.side_j, params_.bond);
-  const bool coast = ei.kind == ElementKind::coast || ej.kind == ElementKind::coast;
-  b.strength = coast ? params_.coast.strength : params_.bond.strength;
+  const contact::BondSpec spec = bond_spec_between(ei, seed.side_i, ej, seed.side_j, params_.bond);
+  b.width_m = spec.width_m;
+  b.k_normal_N_m2 = spec.k_normal_N_m2;
+  b.k_shear_N_m2 = spec.k_shear_N_m2;
+  b.thickness_m = spec.thickness_m;
+  b.coast = ei.kind == ElementKind::coast || ej.kind == ElementKind::coast;
   b.permanent = ei.kind == ElementKind::control || ej.kind == ElementKind::control;
   return b;
 }
@@ -392,7 +395,7 @@ std::vector<double> World::element_stiffness_rate2() const {
     w2[i] = std::max(w2[i], r);
     w2[j] = std::max(w2[j], r);
   };
-  for (const BondContact& b : bonds_) add(b.i, b.j, bond_rate_stiffness_N_m(b.spec));
+  for (const BondContact& b : bonds_) add(b.i, b.j, bond_rate_stiffness_N_m(bond_spec(b)));
   for (const CollisionContact& c : collisions_) add(c.i, c.j, collision_rate_stiffness_N_m(c.spec));
   return w2;
 }

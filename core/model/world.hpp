@@ -102,10 +102,17 @@ inline double collision_rate_stiffness_N_m(const contact::CollisionSpec& s) noex
 struct BondContact {
   int i = 0, j = 0;  ///< i < j; element i's plane is the contact plane (Sect. 4.3)
   int side_i = 0, side_j = 0;
-  contact::BondSpec spec;
-  contact::Strength strength;
-  bool permanent = false;   ///< never fails (control-element bonds)
-  double durability = 1.0;  ///< D_b
+  /// The bond's own part of its contact::BondSpec (eq 8-10); the viscosity and the normal and
+  /// couple laws are [bond]'s for every bond, and World::bond_spec puts the two together.
+  double width_m = 0.0;        ///< w_b
+  double k_normal_N_m2 = 0.0;  ///< k*_n
+  double k_shear_N_m2 = 0.0;   ///< k*_s
+  double thickness_m = 0.0;    ///< h
+  double durability = 1.0;     ///< D_b
+  /// Joins a coast element: its strength is [coast.strength], not [bond]'s (World::strength).
+  /// A flag rather than a copy of the strength: 3e6 bonds at 10^6 elements (docs/scaling.md).
+  bool coast = false;
+  bool permanent = false;  ///< never fails (control-element bonds)
 };
 
 /// A candidate collision pair and its memory (Sect. 3.3-3.4).
@@ -155,6 +162,22 @@ class World {
   explicit World(WorldSpec spec);
 
   const ModelParams& params() const noexcept { return params_; }
+  /// The strength of a bond (eq 17-18, 27-29): the coast's or the ice's.
+  const contact::Strength& strength(const BondContact& b) const noexcept {
+    return b.coast ? params_.coast.strength : params_.bond.strength;
+  }
+  /// The spec of a bond (eq 8-10, 14): its own stiffness and size with [bond]'s viscosity and laws.
+  contact::BondSpec bond_spec(const BondContact& b) const noexcept {
+    contact::BondSpec s;
+    s.width_m = b.width_m;
+    s.k_normal_N_m2 = b.k_normal_N_m2;
+    s.k_shear_N_m2 = b.k_shear_N_m2;
+    s.thickness_m = b.thickness_m;
+    s.viscosity_N_s_m3 = params_.bond.viscosity_N_s_m3;
+    s.normal = params_.bond.normal;
+    s.couple = params_.bond.couple;
+    return s;
+  }
   const Forcing& forcing() const noexcept { return forcing_; }
   int size() const noexcept { return static_cast<int>(elements_.size()); }
   const std::vector<Element>& elements() const noexcept { return elements_; }

@@ -245,7 +245,7 @@ void WorldDynamics::bond_slot(const BondContact& b, const PairFrame& pf,
       };
       const ControlParams& cp = world_.params().control;
       const double traction = cp.target_stress_Pa + cp.gain * (cp.target_stress_Pa - r.sigma_n_Pa);
-      const Vec2 f = traction * b.spec.width_m * b.spec.thickness_m * r.normal;
+      const Vec2 f = traction * b.width_m * b.thickness_m * r.normal;
       if (pi) {
         slot.force_i += f;
         chunk.control_traction_W += f.dot(centroid_velocity(b.i));
@@ -281,7 +281,8 @@ void WorldDynamics::evaluate_bonds(std::uint32_t groups) {
     for (std::size_t n = begin; n < end; ++n) {
       const BondContact& b = bonds[n];
       const PairFrame pf = pair_frame(b.i, b.j);
-      const contact::BondResult r = contact::bond_force(b.spec, bond_geometry(b, pf), b.durability);
+      const contact::BondResult r =
+          contact::bond_force(cworld().bond_spec(b), bond_geometry(b, pf), b.durability);
       bond_slot(b, pf, r, groups, slots_[n], acc);
       acc.potential_J += r.energy_J;
     }
@@ -648,13 +649,13 @@ StepReport WorldDynamics::after_step(double t, Vector& y, double dt, bool normal
     for (std::size_t n = begin; n < end; ++n) {
       BondContact& b = bonds[n];
       bond_failed_[n] = 0;
-      stiffness(acc, bond_rate_stiffness_N_m(b.spec) * b.durability, b.i, b.j);
+      stiffness(acc, bond_rate_stiffness_N_m(cworld().bond_spec(b)) * b.durability, b.i, b.j);
       const PairFrame pf = pair_frame(b.i, b.j);
       const contact::BondGeometry g = bond_geometry(b, pf);
-      contact::BondResult r = contact::bond_force(b.spec, g, b.durability);
+      contact::BondResult r = contact::bond_force(cworld().bond_spec(b), g, b.durability);
       if (!b.permanent) {
-        const contact::DurabilityStep d =
-            contact::advance_durability(b.durability, r.sigma_n_Pa, r.sigma_s_Pa, b.strength, dt);
+        const contact::DurabilityStep d = contact::advance_durability(
+            b.durability, r.sigma_n_Pa, r.sigma_s_Pa, world_.strength(b), dt);
         if (d.failed) {
           bond_failed_[n] = 1;
           acc.bond_failed = true;
@@ -665,7 +666,7 @@ StepReport WorldDynamics::after_step(double t, Vector& y, double dt, bool normal
           // eq 28: W_b scales with D_b at fixed geometry; the difference is released.
           acc.damage_loss_J += r.energy_J * (1.0 - d.durability / b.durability);
           b.durability = d.durability;
-          r = contact::bond_force(b.spec, g, b.durability);
+          r = contact::bond_force(cworld().bond_spec(b), g, b.durability);
           ++acc.evaluations;
         }
       }
@@ -699,9 +700,10 @@ StepReport WorldDynamics::after_step(double t, Vector& y, double dt, bool normal
         continue;
       }
       const PairFrame pf = pair_frame(b.i, b.j);
-      const contact::BondResult r = contact::bond_force(b.spec, bond_geometry(b, pf), b.durability);
-      const contact::DurabilityStep d =
-          contact::advance_durability(b.durability, r.sigma_n_Pa, r.sigma_s_Pa, b.strength, dt);
+      const contact::BondResult r =
+          contact::bond_force(cworld().bond_spec(b), bond_geometry(b, pf), b.durability);
+      const contact::DurabilityStep d = contact::advance_durability(
+          b.durability, r.sigma_n_Pa, r.sigma_s_Pa, world_.strength(b), dt);
       const geom::PolygonView outline = project_outline(pf, b.j, s);
       const contact::CollisionSpec cspec = world_.collision_spec(b.i, b.j);
       const contact::CollisionResult cr = contact::collision_force(
@@ -833,7 +835,7 @@ void WorldDynamics::visit_contact_rows(
   Scratch& scratch = scratch_[0];
   for (const BondContact& b : cworld().bonds()) {
     const PairFrame pf = pair_frame(b.i, b.j);
-    const auto r = contact::bond_force(b.spec, bond_geometry(b, pf), b.durability);
+    const auto r = contact::bond_force(cworld().bond_spec(b), bond_geometry(b, pf), b.durability);
     add({b.i, b.j, true, b.durability, 0.0, 0.0, r.sigma_n_Pa, r.sigma_s_Pa, r.normal_force_N,
          r.energy_J});
   }
