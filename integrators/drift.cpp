@@ -9,8 +9,12 @@ std::string_view gyroscopic_step_name(GyroscopicStep g) noexcept {
 }
 
 int half_kick(Dynamics& dynamics, GyroscopicStep g, Vector& y, double t, double dt) {
-  const model::StateLayout l = dynamics.layout();
   Vector f;
+  return half_kick(dynamics, g, y, t, dt, f);
+}
+
+int half_kick(Dynamics& dynamics, GyroscopicStep g, Vector& y, double t, double dt, Vector& f) {
+  const model::StateLayout l = dynamics.layout();
   dynamics.rhs(t, y, f, kick_groups(dynamics, g, model::kAllGroups & ~model::kKinematics));
   const int v0 = l.omega_offset();
   const int nv = l.size() - v0;

@@ -38,6 +38,11 @@ inline std::uint32_t kick_groups(const Dynamics& dynamics, GyroscopicStep g, std
 /// docs/integrators.md "Synchronised energy"): the velocity block of y (Ω and the energy channels)
 /// += dt/2 · f(t, y) over the kick's force groups, every group by forward Euler. One evaluation.
 int half_kick(Dynamics& dynamics, GyroscopicStep g, Vector& y, double t, double dt);
+/// The same with f(t, y) evaluated into `scratch` (its contents on entry do not matter), for a
+/// stepper that has a state-sized buffer free between steps: at 10^6 elements a state-sized
+/// temporary is 56 MB (docs/scaling.md).
+int half_kick(Dynamics& dynamics, GyroscopicStep g, Vector& y, double t, double dt,
+              Vector& scratch);
 
 /// A split stepper's traits with gyroscopic = "explicit": its drift then moves q at constant Ω,
 /// so it is no longer exact for the free rigid body.

@@ -45,7 +45,7 @@ const StepperTraits& TextEuler::traits() const noexcept {
 // y_n = K_{−λ} u_n, the step D_{h'} K_{h'} y_n = D_{h'} K_{h'−λ} u_n leaves Ω behind Verlet's
 // u_{n+1} by λ Ω̇ + O(h h'), so the half kick is always the run's h/2, which the caller passes.
 int TextEuler::synchronise(Dynamics& dynamics, Vector& y, double t, double dt) const {
-  return half_kick(dynamics, gyroscopic_, y, t, dt);
+  return half_kick(dynamics, gyroscopic_, y, t, dt, f_main_);
 }
 
 StepResult TextEuler::step(Dynamics& dynamics, Vector& y, double t, double dt) {

@@ -30,7 +30,9 @@ class TextEuler final : public Stepper {
   }
 
  private:
-  Vector f_main_, f_coriolis_, f_coriolis_prev_;
+  /// f_main_ is free between steps, so synchronise (const) evaluates its half kick into it.
+  mutable Vector f_main_;
+  Vector f_coriolis_, f_coriolis_prev_;
   bool has_history_ = false;
   GyroscopicStep gyroscopic_;
 };
