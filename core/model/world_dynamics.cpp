@@ -81,6 +81,7 @@ WorldDynamics::WorldDynamics(World& world) : world_(world) {
   }
   scratch_.resize(static_cast<std::size_t>(thread_count()));
   if (gyroscopic()) {
+    axes_.reserve(world_.free_elements().size());
     for (const int e : world_.free_elements())
       axes_.push_back(geom::rigid_axes(world_.body(e).inertia));
   }

@@ -135,10 +135,12 @@ class WorldDynamics final : public Dynamics {
     contact::Body b1, b2;
   };
   /// A contact's wrench on each of its elements, each in that element's own plane (N, N m).
+  /// The two forces first: a Vec2 is 16-byte aligned, so a torque between them would pad the
+  /// slot from 48 to 64 B (3e6 slots at 10^6 elements).
   struct Slot {
     Vec2 force_i = Vec2::Zero();
-    double torque_i = 0.0;
     Vec2 force_j = Vec2::Zero();
+    double torque_i = 0.0;
     double torque_j = 0.0;
   };
   /// What one chunk of contacts adds to the power channels (W) and the potential energy (J).
