@@ -68,8 +68,10 @@ model::WorldSpec sheet_spec(int n_side, bool bonded, Order order = Order::rows) 
   return ws;
 }
 
+// In-use heap: small blocks (uordblks) and the large ones malloc maps on their own (hblkhd).
 std::size_t heap_bytes() {
-  return mallinfo2().uordblks;
+  const struct mallinfo2 m = mallinfo2();
+  return m.uordblks + m.hblkhd;
 }
 
 void run_steps(benchmark::State& state, const std::string& integrator, int n_side, bool bonded,

@@ -4,7 +4,7 @@
 # 1e6) elements under a 15 m/s wind, text-euler at dt 0.25 s with an energy row every 4 steps and
 # one frame at the end, at 1 and 2 threads. Prints one markdown table: the run's own stepping
 # time (the summary's wall time: steps, energy rows and output, not the construction) per
-# element-step, the speed-up over one thread, the whole process's wall time, and the peak
+# element-step (both frames included), the speed-up over one thread, the whole process's wall time, and the peak
 # resident memory. It measures; it asserts nothing. Run from the repository root after building
 # the release preset:
 #   cmake --preset release && cmake --build build/release --target qusi
@@ -25,8 +25,9 @@ done
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
-# Steps per size: about 2e6 element-steps per run (at least 8 steps), so each run takes seconds.
-steps_for() { local n=$(($1 * $1)); local s=$((2000000 / n)); ((s < 8)) && s=8; echo "$s"; }
+# Steps per size: about 1e7 element-steps per run (at least 20 steps), so that stepping, not the
+# two full frames (t = 0 and the end), dominates the run's time.
+steps_for() { local n=$(($1 * $1)); local s=$((10000000 / n)); ((s < 20)) && s=20; echo "$s"; }
 
 case_file() {  # case_file SIDE BONDED STEPS -> path
   local side="$1" bonded="$2" steps="$3"

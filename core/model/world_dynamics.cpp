@@ -771,14 +771,16 @@ std::optional<std::string> WorldDynamics::state_fault(const Vector& y) const {
   for (int k = 0; k < l.bodies; ++k) {
     const auto q = y.segment<4>(l.q_offset() + 4 * k);
     const auto w = y.segment<3>(l.omega_offset() + 3 * k);
-    std::ostringstream msg;
+    // The message stream only on a fault: constructing one per body and step cost 9 % of a run.
     if (!q.allFinite() || !w.allFinite()) {
+      std::ostringstream msg;
       msg << "element " << free[k] << " has a non-finite attitude or angular velocity";
       return msg.str();
     }
     // A unit quaternion places the element on the sphere; steppers keep |q| = 1 to rounding or
     // to their truncation error (far below 1e-6 at any usable step).
     if (std::abs(q.norm() - 1.0) > 1e-6) {
+      std::ostringstream msg;
       msg << "element " << free[k] << " left the sphere (|q| = " << q.norm() << ")";
       return msg.str();
     }
