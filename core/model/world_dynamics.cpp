@@ -93,6 +93,8 @@ bool WorldDynamics::same_state(double t, const Vector& y, bool positions_only) c
   if (!frames_valid_ || t != state_t_ || y.size() < n || state_.size() != l.aux_offset()) {
     return false;
   }
+  // A world without free bodies has an empty state (no data pointer for memcmp).
+  if (n == 0) return true;
   return std::memcmp(y.data(), state_.data(), static_cast<std::size_t>(n) * sizeof(double)) == 0;
 }
 
