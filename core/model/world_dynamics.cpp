@@ -78,6 +78,13 @@ WorldDynamics::WorldDynamics(World& world) : world_(world) {
       inv_spin_[e] = 1.0 / world_.body(e).spin_inertia_kg_m2;
     }
     if (world_.motion(e) == Motion::prescribed) prescribed_.push_back(e);
+    // 1/m + r²/I of an element for the stiffness estimate (0 for immovable ones), as in
+    // World::max_stiffness_rate2: rotation adds compliance through the lever r ≈ bounding radius.
+    const BodyData& bd = world_.body(e);
+    compliance_.push_back(world_.motion(e) != Motion::free
+                              ? 0.0
+                              : 1.0 / bd.mass_kg + bd.bounding_radius_m * bd.bounding_radius_m /
+                                                       bd.spin_inertia_kg_m2);
   }
   scratch_.resize(static_cast<std::size_t>(thread_count()));
   if (gyroscopic()) {
@@ -470,13 +477,8 @@ StepReport WorldDynamics::after_step(double t, Vector& y, double dt, bool normal
   if (scratch_.size() < static_cast<std::size_t>(thread_count())) {
     scratch_.resize(static_cast<std::size_t>(thread_count()));
   }
-  // 1/m + r²/I of an element for the stiffness estimate (0 for immovable ones), as in
-  // World::max_stiffness_rate2: rotation adds compliance through the lever r ≈ bounding radius.
-  const auto compliance = [&](int e) {
-    if (world_.motion(e) != Motion::free) return 0.0;
-    const BodyData& b = world_.body(e);
-    return 1.0 / b.mass_kg + b.bounding_radius_m * b.bounding_radius_m / b.spin_inertia_kg_m2;
-  };
+  // The stiffness estimate's 1/m + r²/I per element, kept since construction (compliance_).
+  const auto compliance = [&](int e) { return compliance_[static_cast<std::size_t>(e)]; };
   const auto stiffness = [&](StepChunk& acc, double k, int i, int j) {
     const double w2 = k * (compliance(i) + compliance(j));
     if (w2 > acc.stiffness_rate2) {

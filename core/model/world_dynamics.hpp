@@ -202,9 +202,11 @@ class WorldDynamics final : public Dynamics {
   World& world_;
   std::vector<Frame> frames_;
   std::vector<double> inv_mass_, inv_spin_;  ///< per element; 0 when not free
-  std::vector<int> prescribed_;              ///< elements of prescribed motion
-  std::vector<geom::RigidAxes> axes_;        ///< per free body, of its J (rigid equations)
-  std::vector<Scratch> scratch_;             ///< one per thread
+  std::vector<double>
+      compliance_;               ///< per element, 1/m + r²/I (0 when not free), for ContactHealth
+  std::vector<int> prescribed_;  ///< elements of prescribed motion
+  std::vector<geom::RigidAxes> axes_;  ///< per free body, of its J (rigid equations)
+  std::vector<Scratch> scratch_;       ///< one per thread
 
   // Contact slots: bonds first (by index), then collision contacts (by index).
   std::vector<Slot> slots_;
