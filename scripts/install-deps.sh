@@ -19,6 +19,11 @@ packages=(
   python3 python3-h5py python3-matplotlib python3-numpy
   # benchmarks (scripts/bench-run.sh): peak resident memory of a run
   time
+  # the Python package (python/, docs/python.md): xarray readers (both netCDF engines), floe
+  # pictures (Pillow for GIF, ffmpeg for MP4), the pybind11 bindings and their pytest tests;
+  # netcdf-bin's ncdump checks that run output is netCDF-4
+  python3-xarray python3-h5netcdf python3-netcdf4 python3-pil python3-pytest ffmpeg
+  pybind11-dev python3-dev netcdf-bin
 )
 
 missing=()
