@@ -21,7 +21,7 @@ include(cmake/QusiVersion.cmake)
 
 # Dependencies: Debian 12 packages only (scripts/install-deps.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(HDF5 REQUIRED COMPONENTS C CXX)
+find_package(HDF5 REQUIRED COMPONENTS C CXX HL)
 find_package(tomlplusplus 3 REQUIRED)
 # Threads of one run (core/model/parallel.hpp): OpenMP, which g++ brings (libgomp). The fuzz
 # harnesses run on one thread, so there it is optional (clang needs libomp-dev for it).

@@ -359,7 +359,10 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
       writer = std::make_unique<model::RunWriter>(
           config.output.file, options.overwrite,
           model::RunMetadata{config.name, config.time.integrator, config.effective_parameters(),
-                             model::thread_count()},
+                             model::thread_count(),
+                             config.time.reference_date.empty()
+                                 ? std::string()
+                                 : cases::cf_reference_date(config.time.reference_date)},
           world, config.output.deflate_level);
       summary.output = config.output.file;
     }

@@ -347,6 +347,51 @@ std::optional<std::string> case_name_problem(const std::string& name) {
   return std::nullopt;
 }
 
+}  // namespace
+
+std::optional<std::string> reference_date_problem(const std::string& v) {
+  if (v.empty()) return std::nullopt;  // none: time in seconds from the start
+  const auto digits = [&](std::size_t at, std::size_t n) {
+    int x = 0;
+    for (std::size_t k = at; k < at + n; ++k) {
+      if (v[k] < '0' || v[k] > '9') return -1;
+      x = 10 * x + (v[k] - '0');
+    }
+    return x;
+  };
+  const bool date_only = v.size() == 10;
+  const bool date_time =
+      v.size() == 20 && v[10] == 'T' && v[13] == ':' && v[16] == ':' && v[19] == 'Z';
+  if ((!date_only && !date_time) || v[4] != '-' || v[7] != '-') {
+    return in_quotes(v) + " is not of the form YYYY-MM-DD or YYYY-MM-DDTHH:MM:SSZ";
+  }
+  const int year = digits(0, 4), month = digits(5, 2), day = digits(8, 2);
+  if (year < 0 || month < 1 || month > 12 || day < 1) {
+    return in_quotes(v) + " is not a date (month 01-12, day from 01)";
+  }
+  const bool leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
+  constexpr int kDays[12] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  const int days = kDays[month - 1] + (month == 2 && leap ? 1 : 0);
+  if (day > days) {
+    return in_quotes(v) + ": month " + std::to_string(month) + " of " + std::to_string(year) +
+           " has " + std::to_string(days) + " days";
+  }
+  if (date_time) {
+    const int h = digits(11, 2), mi = digits(14, 2), se = digits(17, 2);
+    if (h < 0 || h > 23 || mi < 0 || mi > 59 || se < 0 || se > 59) {
+      return in_quotes(v) + " is not a time of day (00:00:00 to 23:59:59)";
+    }
+  }
+  return std::nullopt;
+}
+
+std::string cf_reference_date(const std::string& v) {
+  if (v.size() == 10) return v + " 00:00:00";
+  return v.substr(0, 10) + " " + v.substr(11, 8);
+}
+
+namespace {
+
 std::vector<KeyDef> make_defs() {
   Defs d;
   using C = CaseConfig;
@@ -371,6 +416,9 @@ std::vector<KeyDef> make_defs() {
         return std::nullopt;
       });
   d.boolean("force_dt", [](C& c) -> bool& { return c.time.force_dt; });
+  d.text(
+      "reference_date", "empty (none), YYYY-MM-DD or YYYY-MM-DDTHH:MM:SSZ (UTC)",
+      [](C& c) -> std::string& { return c.time.reference_date; }, reference_date_problem);
 
   d.begin("output");
   d.add(

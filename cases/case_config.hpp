@@ -60,6 +60,9 @@ struct TimeConfig {
   /// Stepper options (e.g. rtol, atol, table), checked by the integrator registry.
   std::map<std::string, std::string> integrator_options;
   bool force_dt = false;  ///< accept a dt above the stiffness estimate
+  /// The UTC date and time of t = 0, as written ("YYYY-MM-DD" or "YYYY-MM-DDTHH:MM:SSZ"), or
+  /// empty: the output's time coordinates are then in seconds since it (CF).
+  std::string reference_date;
 };
 
 struct OutputConfig {
@@ -144,6 +147,13 @@ std::span<const contact::VariantName<model::ContainmentPolicy>> containment_name
 /// Errors are qusi::InputError starting with source_name.
 CaseConfig parse_case_file(std::string_view text, std::string_view source_name,
                            const std::filesystem::path& base_dir);
+/// Whether text is a time.reference_date: empty (none), "YYYY-MM-DD" or "YYYY-MM-DDTHH:MM:SSZ", a
+/// real Gregorian date (leap years counted) and a time of day from 00:00:00 to 23:59:59; the
+/// problem if not.
+std::optional<std::string> reference_date_problem(const std::string& text);
+/// A valid reference date in the form CF units take after "seconds since": "YYYY-MM-DD HH:MM:SS".
+std::string cf_reference_date(const std::string& text);
+
 /// Read and parse a case file; relative paths are resolved against its folder.
 CaseConfig read_case_file(const std::filesystem::path& path);
 

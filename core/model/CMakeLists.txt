@@ -4,7 +4,7 @@ qusi_library(qusi_core
           broad_phase.cpp parallel.cpp world.cpp world_dynamics.cpp run_output.cpp toml_util.cpp
           ${QUSI_VERSION_FILE}
   DEPS qusi_geom qusi_contact
-  PRIVATE_DEPS tomlplusplus::tomlplusplus hdf5::hdf5)
+  PRIVATE_DEPS tomlplusplus::tomlplusplus hdf5::hdf5 hdf5::hdf5_hl)
 add_dependencies(qusi_core qusi_version_gen)
 set_source_files_properties(${QUSI_VERSION_FILE} PROPERTIES GENERATED TRUE)
 if(TARGET OpenMP::OpenMP_CXX)

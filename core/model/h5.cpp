@@ -5,6 +5,7 @@
 
 #include <fcntl.h>
 #include <hdf5.h>
+#include <hdf5_hl.h>
 #include <stdio.h>
 #include <unistd.h>
 
@@ -467,6 +468,18 @@ void Object::write_attribute(std::string_view name, std::span<const double> valu
   }
 }
 
+void Object::write_attribute(std::string_view name, std::span<const std::uint8_t> values) {
+  silence_hdf5();
+  const Where w{file_, path_, name};
+  const Handle space = make_space({values.size()}, w);
+  const Handle attr =
+      create_attribute(id_.get(), name, TypeInfo<std::uint8_t>::file(), space.get(), w);
+  if (!values.empty()) {
+    check(H5Awrite(attr.get(), TypeInfo<std::uint8_t>::memory(), values.data()), w,
+          "cannot write the attribute");
+  }
+}
+
 template <>
 double Object::read_attribute<double>(std::string_view name) const {
   silence_hdf5();
@@ -659,6 +672,108 @@ void Dataset::resize_rows(std::size_t rows) {
   full.front() = rows;
   const std::vector<hsize_t> dims(full.begin(), full.end());
   check(H5Dset_extent(id_.get(), dims.data()), w, "cannot resize");
+}
+
+// ---- netCDF-4 dimensions (dimension scales) ---------------------------------------------------
+
+namespace {
+
+// The last component of an HDF5 path: a dataset's name, which netCDF takes as a dimension's.
+std::string base_name(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+// The scale name netCDF-C gives a dimension that has no coordinate variable: this text, then the
+// length in 10 characters (netCDF-C's "%s%10d"). netCDF-C and h5netcdf recognise the prefix.
+constexpr const char* kDimensionWithoutVariable =
+    "This is a netCDF dimension but not a netCDF variable.";
+
+}  // namespace
+
+void Dataset::make_coordinate() {
+  silence_hdf5();
+  const Where w{file_, path_};
+  if (shape().size() != 1) {
+    fail(w, "is not 1-D, so it cannot be a coordinate variable (a netCDF dimension)");
+  }
+  const std::string name = base_name(path_);
+  check(H5DSset_scale(id_.get(), name.c_str()), w, "cannot make it a dimension scale");
+}
+
+void Dataset::attach_dimension(std::size_t axis, const Dataset& scale) {
+  silence_hdf5();
+  const Where w{file_, path_};
+  if (axis >= shape().size()) {
+    throw std::invalid_argument(describe(w) + ": axis " + std::to_string(axis) +
+                                " is not below its rank " + std::to_string(shape().size()));
+  }
+  check(H5DSattach_scale(id_.get(), scale.id_.get(), static_cast<unsigned>(axis)), w,
+        ("cannot attach the dimension " + scale.path()).c_str());
+}
+
+bool Dataset::is_dimension_scale() const {
+  silence_hdf5();
+  const Where w{file_, path_};
+  return check(H5DSis_scale(id_.get()), w, "cannot inspect the dimension scales") > 0;
+}
+
+std::vector<std::string> Dataset::dimension_names() const {
+  silence_hdf5();
+  const Where w{file_, path_};
+  const std::size_t rank = shape().size();
+  std::vector<std::string> names(rank);
+  for (std::size_t axis = 0; axis < rank; ++axis) {
+    const int count = check(H5DSget_num_scales(id_.get(), static_cast<unsigned>(axis)), w,
+                            "cannot count the dimension scales");
+    if (count <= 0) continue;
+    int index = 0;
+    std::string found;
+    const auto visit = [](hid_t /*did*/, unsigned /*dim*/, hid_t dsid, void* out) -> herr_t {
+      const ssize_t length = H5Iget_name(dsid, nullptr, 0);
+      if (length <= 0) return -1;
+      std::string path(static_cast<std::size_t>(length) + 1, '\0');
+      if (H5Iget_name(dsid, path.data(), path.size()) < 0) return -1;
+      path.resize(static_cast<std::size_t>(length));
+      *static_cast<std::string*>(out) = base_name(path);
+      return 1;  // the first scale only
+    };
+    check(H5DSiterate_scales(id_.get(), static_cast<unsigned>(axis), &index, visit, &found), w,
+          "cannot read the dimension scales");
+    names[axis] = found;
+  }
+  return names;
+}
+
+Dataset Group::create_dimension(std::string_view name, std::size_t length, bool unlimited) {
+  silence_hdf5();
+  const std::string full = child_path(name);
+  const Where w{file_, full};
+  if (name.empty() || name.find('/') != std::string_view::npos) {
+    throw std::invalid_argument(describe(w) + ": a dimension name is one path component");
+  }
+  if (link_resolves(id_.get(), name)) {
+    fail(w, "already exists");
+  }
+  const hsize_t dims[1] = {length};
+  const hsize_t maxdims[1] = {unlimited ? H5S_UNLIMITED : length};
+  const Handle space(check(H5Screate_simple(1, dims, maxdims), w, "cannot create a dataspace"));
+  const Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), w, "cannot create a property list"));
+  if (unlimited) {
+    const hsize_t chunk[1] = {1};
+    check(H5Pset_chunk(dcpl.get(), 1, chunk), w, "cannot set the chunk size");
+  }
+  // Never written, so never allocated: the dataset costs its object header only.
+  check(H5Pset_alloc_time(dcpl.get(), H5D_ALLOC_TIME_LATE), w, "cannot set a property");
+  const std::string n(name);
+  Handle id(check(H5Dcreate2(id_.get(), n.c_str(), H5T_IEEE_F32LE, space.get(), H5P_DEFAULT,
+                             dcpl.get(), H5P_DEFAULT),
+                  w, "cannot create the dataset"));
+  char scale_name[128];
+  std::snprintf(scale_name, sizeof scale_name, "%s%10d", kDimensionWithoutVariable,
+                static_cast<int>(length));
+  check(H5DSset_scale(id.get(), scale_name), w, "cannot make it a dimension scale");
+  return Dataset(std::move(id), file_, full);
 }
 
 template Array<double> Dataset::read<double>() const;

@@ -113,6 +113,9 @@ class Object {
   }
   /// A 1-D array of doubles (length 0 allowed).
   void write_attribute(std::string_view name, std::span<const double> values);
+  /// A 1-D array of unsigned bytes (CF's flag_values of a uint8 variable, which must share its
+  /// type).
+  void write_attribute(std::string_view name, std::span<const std::uint8_t> values);
 
   /// Read an attribute. T is double, std::int64_t, std::string (fixed or variable length) or
   /// std::vector<double> (a scalar or 1-D attribute). A double or int64 attribute must hold
@@ -166,6 +169,24 @@ class Dataset : public Object {
   /// e.g. to drop frames written after the one a run restarts from.
   void resize_rows(std::size_t rows);
 
+  // netCDF-4 dimensions are HDF5 dimension scales (the H5DS API of libhdf5's high-level
+  // library): a variable's k-th dimension is the scale attached to its axis k, and the
+  // dimension's name is the scale's dataset name. netCDF-C looks for a variable's scales in the
+  // variable's group and its ancestors only, so a scale and the datasets it is attached to
+  // belong in one group (or the scale in an ancestor).
+
+  /// Make this 1-D dataset a netCDF coordinate variable: a dimension scale named after the
+  /// dataset (its last path component).
+  void make_coordinate();
+  /// Attach `scale` (a dimension scale: make_coordinate or Group::create_dimension) as the
+  /// dimension of axis `axis` of this dataset; axis < rank.
+  void attach_dimension(std::size_t axis, const Dataset& scale);
+  /// Whether this dataset is a dimension scale.
+  bool is_dimension_scale() const;
+  /// The names of the dimensions attached to each axis (the scale's dataset name; empty where
+  /// none is attached). Several scales on one axis: the first.
+  std::vector<std::string> dimension_names() const;
+
  private:
   friend class Group;
   using Object::Object;
@@ -203,6 +224,14 @@ class Group : public Object {
   /// (inner_shape may be empty: a 1-D series), chunked by options.chunk_rows rows.
   Dataset create_extensible(std::string_view path, DType type, const Shape& inner_shape,
                             const ExtensibleOptions& options = {});
+
+  /// A netCDF dimension without a coordinate variable, as netCDF-C writes one: a 1-D dimension
+  /// scale dataset `name` in this group whose scale name marks it as "a netCDF dimension but not
+  /// a netCDF variable" (netCDF and h5netcdf then hide the dataset and keep the dimension). It
+  /// holds no data (storage is never allocated). length: its extent; unlimited: an extensible
+  /// dimension whose length readers take as the longest of the datasets attached to it (it stays
+  /// at `length` itself).
+  Dataset create_dimension(std::string_view name, std::size_t length, bool unlimited);
 
   /// open_dataset(path).read<T>(), and the rank-checked variant.
   template <class T>

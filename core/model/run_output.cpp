@@ -8,6 +8,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <stdexcept>
 
 #include "core/geom/quaternion.hpp"
 #include "core/geom/sphere.hpp"
@@ -27,7 +28,10 @@ constexpr const char* kFormat = "qusi-run";
 // 4: the energy rows are evaluated at the stepper's synchronised state (Ω at the time of q;
 // Stepper::synchronise), and energy/total_raw_J keeps the total of the state as stepped, which
 // is what total_J held before for every stepper.
-constexpr std::int64_t kFormatVersion = 4;
+// 5: a netCDF-4 file (DESIGN.md "Output"): every dataset has dimension scales, units and a
+// long_name; time coordinates frames/time, contacts/time and energy/time; the CF ragged-array
+// counts contacts/contact_count and elements/vertex_count; Conventions = "CF-1.8".
+constexpr std::int64_t kFormatVersion = 5;
 // Energy channels of formats 1 and 2.
 constexpr int kChannelCountV2 = 8;
 
@@ -50,7 +54,14 @@ constexpr const char* kFrameSeries[] = {"frames/t_s",
                                         "restart/bond_start",
                                         "restart/memory_start",
                                         "restart/stepper_start",
-                                        "frames/kind"};
+                                        "frames/kind",
+                                        "frames/time",
+                                        "contacts/time",
+                                        "contacts/contact_count"};
+// Per-frame series that format 5 added (the netCDF time coordinates and the CF ragged count).
+bool new_in_format5(std::string_view d) {
+  return d == "frames/time" || d == "contacts/time" || d == "contacts/contact_count";
+}
 struct Block {
   const char* start;
   std::vector<const char*> data;
@@ -71,9 +82,262 @@ const std::vector<Block>& blocks() {
 constexpr const char* kEnergySeries[] = {
     "energy/step",          "energy/t_s",        "energy/kinetic_J",   "energy/bond_J",
     "energy/collision_J",   "energy/total_J",    "energy/inputs_J",    "energy/losses_J",
-    "energy/damage_loss_J", "energy/residual_J", "energy/total_raw_J", "energy/channels_J"};
+    "energy/damage_loss_J", "energy/residual_J", "energy/total_raw_J", "energy/channels_J",
+    "energy/time"};
 constexpr const char* kEventSeries[] = {"events/t_s", "events/pair", "events/mode",
                                         "events/became_collision"};
+
+// ---- netCDF-4 and CF (docs/output-format.md "netCDF-4 and CF") ---------------------------------
+//
+// Every dataset is a netCDF variable: its axes are attached to dimension scales of its own group
+// (netCDF-C resolves a variable's dimensions in its group and the group's ancestors only, and
+// xarray opens one group at a time, so each group is self-contained), and it has `units` (UDUNITS
+// spellings; none for counts, indices and flags) and a `long_name`. The tables below are the one
+// place that says which dimensions each dataset has.
+
+// A dimension of a group: `coordinate` names the group's dataset that is its coordinate variable
+// (a dimension scale holding the values), or is null for a dimension without one.
+struct DimensionSpec {
+  const char* group;
+  const char* name;
+  bool unlimited;
+  const char* coordinate;
+};
+struct VariableSpec {
+  const char* path;
+  std::vector<const char*> dims;
+  const char* units;  // null: none (counts, indices, flags, the mixed ODE state)
+  const char* long_name;
+  const char* standard_name = nullptr;  // CF standard name, where one means exactly this
+};
+
+const std::vector<DimensionSpec>& dimension_specs() {
+  static const std::vector<DimensionSpec> d = {
+      {"elements", "element", false, nullptr},      {"elements", "element_offset", false, nullptr},
+      {"elements", "vertex", false, nullptr},       {"elements", "xy", false, nullptr},
+      {"elements", "xyzw", false, nullptr},         {"frames", "time", true, "frames/time"},
+      {"frames", "element", false, nullptr},        {"frames", "xyzw", false, nullptr},
+      {"frames", "body_axis", false, nullptr},      {"frames", "lonlat", false, nullptr},
+      {"frames", "east_north", false, nullptr},     {"frames", "state", false, nullptr},
+      {"contacts", "time", true, "contacts/time"},  {"contacts", "contact", true, nullptr},
+      {"contacts", "pair_member", false, nullptr},  {"restart", "frame", true, nullptr},
+      {"restart", "bond", true, nullptr},           {"restart", "bond_column", false, nullptr},
+      {"restart", "memory", true, nullptr},         {"restart", "pair_member", false, nullptr},
+      {"restart", "memory_column", false, nullptr}, {"restart", "stepper_value", true, nullptr},
+      {"energy", "time", true, "energy/time"},      {"energy", "channel", false, nullptr},
+      {"events", "event", true, nullptr},           {"events", "pair_member", false, nullptr},
+  };
+  return d;
+}
+
+const std::vector<VariableSpec>& variable_specs() {
+  static const std::vector<VariableSpec> v = {
+      {"elements/vertex_offset",
+       {"element_offset"},
+       nullptr,
+       "first row in vertices_local_m of each element, then the number of rows"},
+      {"elements/vertex_count", {"element"}, nullptr, "number of vertices of each element"},
+      {"elements/vertices_local_m",
+       {"vertex", "xy"},
+       "m",
+       "vertex position in the element's own tangent plane (gnomonic, centroid at the origin)"},
+      {"elements/kind", {"element"}, nullptr, "element kind"},
+      {"elements/motion", {"element"}, nullptr, "element motion"},
+      {"elements/group", {"element"}, nullptr, "group label of the element"},
+      {"elements/free_index",
+       {"element"},
+       nullptr,
+       "position of the element among the free elements of the ODE state, -1 if not free"},
+      {"elements/thickness_m", {"element"}, "m", "ice thickness", "sea_ice_thickness"},
+      {"elements/density_kg_m3", {"element"}, "kg m-3", "ice density"},
+      {"elements/youngs_modulus_Pa", {"element"}, "Pa", "Young's modulus"},
+      {"elements/shear_modulus_Pa", {"element"}, "Pa", "shear modulus"},
+      {"elements/mass_kg", {"element"}, "kg", "element mass rho h A"},
+      {"elements/spin_inertia_kg_m2",
+       {"element"},
+       "kg m2",
+       "polar moment of inertia about the centroid and the radial axis, rho h (I_xx + I_yy)"},
+      {"elements/area_m2", {"element"}, "m2", "element area"},
+      {"elements/attitude0_xyzw",
+       {"element", "xyzw"},
+       "1",
+       "initial attitude quaternion, local to global (x, y, z, w)"},
+      {"frames/time", {"time"}, "s", "time", "time"},
+      {"frames/t_s", {"time"}, "s", "model time of the frame"},
+      {"frames/step", {"time"}, nullptr, "step number of the frame"},
+      {"frames/q_xyzw",
+       {"time", "element", "xyzw"},
+       "1",
+       "attitude quaternion, local to global (x, y, z, w)"},
+      {"frames/omega_rad_s",
+       {"time", "element", "body_axis"},
+       "rad s-1",
+       "body-frame angular velocity (centroid velocity R (omega_y, -omega_x), spin omega_z)"},
+      {"frames/lonlat_deg",
+       {"time", "element", "lonlat"},
+       "degree",
+       "centroid longitude (degrees east) and latitude (degrees north)"},
+      {"frames/velocity_en_m_s",
+       {"time", "element", "east_north"},
+       "m s-1",
+       "centroid velocity, east and north components"},
+      {"frames/y",
+       {"time", "state"},
+       nullptr,
+       "ODE state for restart (q, omega, energy channels: root attribute state_layout)"},
+      {"frames/damage_loss_J", {"time"}, "J", "energy released by damage so far"},
+      {"frames/complete",
+       {"time"},
+       nullptr,
+       "commit record: step of each complete frame; readers use this many frames"},
+      {"frames/kind", {"time"}, nullptr, "why the frame was written"},
+      {"contacts/time", {"time"}, "s", "time", "time"},
+      {"contacts/frame_start", {"time"}, nullptr, "first contact row of each frame"},
+      {"contacts/contact_count", {"time"}, nullptr, "number of contact rows of each frame"},
+      {"contacts/pair",
+       {"contact", "pair_member"},
+       nullptr,
+       "element indices i < j of the contact (i's tangent plane is the contact plane)"},
+      {"contacts/bond", {"contact"}, nullptr, "contact type"},
+      {"contacts/durability", {"contact"}, "1", "durability D_b (bond) or D_c (collision)"},
+      {"contacts/overlap_offset_m2", {"contact"}, "m2", "collision overlap offset A_o"},
+      {"contacts/overlap_area_m2", {"contact"}, "m2", "collision overlap area A_i"},
+      {"contacts/sigma_n_Pa", {"contact"}, "Pa", "normal stress, compressive positive"},
+      {"contacts/sigma_s_Pa", {"contact"}, "Pa", "shear stress"},
+      {"contacts/normal_force_N", {"contact"}, "N", "normal force"},
+      {"contacts/energy_J", {"contact"}, "J", "stored elastic energy of the contact"},
+      {"restart/bond_start", {"frame"}, nullptr, "first row of each frame's bonds"},
+      {"restart/bonds",
+       {"bond", "bond_column"},
+       nullptr,
+       "bond: element i, element j, side of i, side of j"},
+      {"restart/bond_durability", {"bond"}, "1", "bond durability D_b"},
+      {"restart/memory_start", {"frame"}, nullptr, "first row of each frame's collision memory"},
+      {"restart/memory_pair",
+       {"memory", "pair_member"},
+       nullptr,
+       "element indices of a collision contact with memory"},
+      {"restart/memory_state",
+       {"memory", "memory_column"},
+       nullptr,
+       "collision memory: durability D_c (1), overlap offset A_o (m2)"},
+      {"restart/memory_from_bond",
+       {"memory"},
+       nullptr,
+       "whether the collision contact replaced a failed bond"},
+      {"restart/stepper_start", {"frame"}, nullptr, "first row of each frame's stepper state"},
+      {"restart/stepper", {"stepper_value"}, nullptr, "stepper state (history, proposals)"},
+      {"restart/events", {"frame"}, nullptr, "failure events logged up to each frame"},
+      {"energy/time", {"time"}, "s", "time", "time"},
+      {"energy/step", {"time"}, nullptr, "step number of the energy row"},
+      {"energy/t_s", {"time"}, "s", "model time of the energy row"},
+      {"energy/kinetic_J", {"time"}, "J", "kinetic energy"},
+      {"energy/bond_J", {"time"}, "J", "bond elastic energy"},
+      {"energy/collision_J", {"time"}, "J", "collision potential energy"},
+      {"energy/total_J", {"time"}, "J", "kinetic + bond + collision energy"},
+      {"energy/inputs_J", {"time"}, "J", "work put in by the input channels so far"},
+      {"energy/losses_J", {"time"}, "J", "energy removed by the loss channels and damage so far"},
+      {"energy/damage_loss_J", {"time"}, "J", "energy released by damage so far"},
+      {"energy/residual_J", {"time"}, "J", "energy budget residual (E - E(0)) - inputs + losses"},
+      {"energy/total_raw_J",
+       {"time"},
+       "J",
+       "kinetic + bond + collision energy of the state as stepped (unsynchronised)"},
+      {"energy/channels_J",
+       {"time", "channel"},
+       "J",
+       "accumulated work per channel (attribute columns)"},
+      {"events/t_s", {"event"}, "s", "time of the bond failure"},
+      {"events/pair", {"event", "pair_member"}, nullptr, "element indices of the failed bond"},
+      {"events/mode", {"event"}, nullptr, "failure mode"},
+      {"events/became_collision",
+       {"event"},
+       nullptr,
+       "whether a collision contact replaced the bond"},
+  };
+  return v;
+}
+
+// CF flag variables: the values and their meanings (blank-separated words).
+struct FlagSpec {
+  const char* path;
+  std::vector<std::uint8_t> values;
+  const char* meanings;
+};
+const std::vector<FlagSpec>& flag_specs() {
+  static const std::vector<FlagSpec> f = {
+      {"elements/kind", {0, 1, 2}, "ice coast control"},
+      {"elements/motion", {0, 1, 2}, "free fixed prescribed"},
+      {"frames/kind", {0, 1}, "scheduled stop"},
+      {"contacts/bond", {0, 1}, "collision bond"},
+      {"restart/memory_from_bond", {0, 1}, "false true"},
+      {"events/mode", {0, 1, 2, 3, 4}, "none tension compression shear compressive_shear"},
+      {"events/became_collision", {0, 1}, "false true"},
+  };
+  return f;
+}
+
+// Attach every dataset's dimensions and write the CF attributes. Runs once, on the new file
+// before SWMR writing starts (attaching writes attributes, which SWMR mode forbids).
+void describe_for_netcdf(h5::File& f, const std::string& time_units,
+                         const std::map<std::string, std::size_t>& fixed_lengths) {
+  std::map<std::string, h5::Dataset> scales;  // "group/name" -> scale
+  for (const DimensionSpec& d : dimension_specs()) {
+    const std::string key = std::string(d.group) + "/" + d.name;
+    if (d.coordinate != nullptr) {
+      h5::Dataset c = f.open_dataset(d.coordinate);
+      c.make_coordinate();
+      scales.emplace(key, c);
+      continue;
+    }
+    std::size_t length = 0;
+    if (!d.unlimited) {
+      const auto it = fixed_lengths.find(d.name);
+      if (it == fixed_lengths.end()) {
+        throw std::logic_error(std::string("run output: no length for the dimension ") + key);
+      }
+      length = it->second;
+    }
+    scales.emplace(key, f.open_group(d.group).create_dimension(d.name, length, d.unlimited));
+  }
+  for (const VariableSpec& v : variable_specs()) {
+    h5::Dataset ds = f.open_dataset(v.path);
+    if (ds.shape().size() != v.dims.size()) {
+      throw std::logic_error(std::string("run output: ") + v.path + " has rank " +
+                             std::to_string(ds.shape().size()) + ", its table entry " +
+                             std::to_string(v.dims.size()));
+    }
+    const std::string path(v.path);
+    const std::string group = path.substr(0, path.find('/'));
+    for (std::size_t axis = 0; axis < v.dims.size(); ++axis) {
+      const auto it = scales.find(group + "/" + v.dims[axis]);
+      if (it == scales.end()) {
+        throw std::logic_error("run output: " + path + ": no dimension " + v.dims[axis] + " in /" +
+                               group);
+      }
+      if (it->second.path() == ds.path()) continue;  // a coordinate variable is its own scale
+      ds.attach_dimension(axis, it->second);
+    }
+    const bool is_time = v.standard_name != nullptr && std::string_view(v.standard_name) == "time";
+    if (v.units != nullptr) ds.write_attribute("units", is_time ? time_units : v.units);
+    ds.write_attribute("long_name", v.long_name);
+    if (v.standard_name != nullptr) ds.write_attribute("standard_name", v.standard_name);
+    if (is_time) {
+      ds.write_attribute("axis", "T");
+      if (time_units.find(" since ") != std::string::npos) {
+        ds.write_attribute("calendar", "proleptic_gregorian");
+      }
+    }
+  }
+  for (const FlagSpec& fl : flag_specs()) {
+    h5::Dataset ds = f.open_dataset(fl.path);
+    ds.write_attribute("flag_values", std::span<const std::uint8_t>(fl.values));
+    ds.write_attribute("flag_meanings", fl.meanings);
+  }
+  // CF contiguous ragged arrays: each count variable names the dimension it counts rows of.
+  f.open_dataset("contacts/contact_count").write_attribute("sample_dimension", "contact");
+  f.open_dataset("elements/vertex_count").write_attribute("sample_dimension", "vertex");
+}
 
 std::string where(const h5::File& f, const std::string& dataset) {
   return f.file_name() + ": dataset /" + dataset;
@@ -119,6 +383,7 @@ std::size_t complete_frames(const h5::File& f, std::int64_t format_version) {
                                             : f.open_dataset("frames/t_s").rows();
   for (const char* d : kFrameSeries) {
     if (format_version < 2 && std::string_view(d) == "frames/kind") continue;  // new in 2
+    if (format_version < 5 && new_in_format5(d)) continue;
     const std::size_t rows = f.open_dataset(d).rows();
     if (rows < n) {
       throw InputError(where(f, d) + ": " + std::to_string(rows) + " rows for " +
@@ -278,6 +543,17 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
   f.write_attribute("radius_m", world.params().planet.radius_m);
   f.write_attribute("state_layout",
                     "q[4 n_free] omega[3 n_free] channels[" + std::to_string(kChannelCount) + "]");
+  // netCDF-4 / CF global attributes (the per-variable ones: describe_for_netcdf).
+  f.write_attribute("Conventions", "CF-1.8");
+  f.write_attribute("title", "QuSI-DEM run of the case " + meta.case_name);
+  f.write_attribute("source", std::string("QuSI-DEM ") + code_version() +
+                                  " (qusi run), integrator " + meta.integrator);
+  f.write_attribute("references",
+                    "Durski et al., QuSI-DEM version 1.0: a polygon-based discrete element sea ice "
+                    "model in spherical coordinates. Part I: Model description");
+  f.write_attribute("comment",
+                    "groups elements, frames, contacts, energy, events and restart are netCDF "
+                    "groups; layout: docs/output-format.md");
   h5::Group params = f.create_group("params");
   for (const auto& [key, value] : meta.parameters) params.write_attribute(key, value);
 
@@ -309,6 +585,9 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
   }
   const auto un = static_cast<std::size_t>(n);
   f.write_dataset("elements/vertex_offset", std::span<const std::int64_t>(offset), {un + 1});
+  std::vector<std::int64_t> vertex_count(un);
+  for (std::size_t e = 0; e < un; ++e) vertex_count[e] = offset[e + 1] - offset[e];
+  f.write_dataset("elements/vertex_count", std::span<const std::int64_t>(vertex_count), {un});
   f.write_dataset("elements/vertices_local_m", std::span<const double>(verts),
                   {verts.size() / 2, 2});
   f.write_dataset("elements/kind", std::span<const std::uint8_t>(kind), {un});
@@ -337,6 +616,7 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
   const auto fo = m.frame_opts;
   const auto ro = m.row_opts;
   using h5::DType;
+  f.create_extensible("frames/time", DType::f64, {}, fo);
   f.create_extensible("frames/t_s", DType::f64, {}, fo);
   f.create_extensible("frames/step", DType::i64, {}, fo);
   f.create_extensible("frames/q_xyzw", DType::f64, {un, 4}, fo);
@@ -355,7 +635,9 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
       .write_attribute("meaning",
                        "step of each complete frame, written after the frame's other data is on "
                        "disk; readers use this many frames");
+  f.create_extensible("contacts/time", DType::f64, {}, fo);
   f.create_extensible("contacts/frame_start", DType::i64, {}, fo);
+  f.create_extensible("contacts/contact_count", DType::i64, {}, fo);
   f.create_extensible("contacts/pair", DType::i64, {2}, ro);
   f.create_extensible("contacts/bond", DType::u8, {}, ro);
   for (const char* name : {"durability", "overlap_offset_m2", "overlap_area_m2", "sigma_n_Pa",
@@ -372,6 +654,7 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
   f.create_extensible("restart/stepper_start", DType::i64, {}, fo);
   f.create_extensible("restart/stepper", DType::f64, {}, ro);
   f.create_extensible("restart/events", DType::i64, {}, fo);
+  f.create_extensible("energy/time", DType::f64, {}, ro);
   f.create_extensible("energy/step", DType::i64, {}, ro);
   for (const char* name : {"t_s", "kinetic_J", "bond_J", "collision_J", "total_J", "inputs_J",
                            "losses_J", "damage_loss_J", "residual_J", "total_raw_J"}) {
@@ -391,6 +674,22 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
   f.create_extensible("events/became_collision", DType::u8, {}, ro);
   f.open_dataset("events/mode")
       .write_attribute("names", "0 none, 1 tension, 2 compression, 3 shear, 4 compressive-shear");
+  const std::string time_units =
+      meta.reference_date.empty() ? std::string("s") : "seconds since " + meta.reference_date;
+  describe_for_netcdf(f, time_units,
+                      {{"element", un},
+                       {"element_offset", un + 1},
+                       {"vertex", verts.size() / 2},
+                       {"xy", 2},
+                       {"xyzw", 4},
+                       {"body_axis", 3},
+                       {"lonlat", 2},
+                       {"east_north", 2},
+                       {"state", static_cast<std::size_t>(m.size)},
+                       {"pair_member", 2},
+                       {"bond_column", 4},
+                       {"memory_column", 2},
+                       {"channel", static_cast<std::size_t>(kChannelCount)}});
   // From here on the file only grows, and the bytes on disk are a consistent HDF5 file at every
   // instant (SWMR): a run killed in the middle of a write leaves a file that opens.
   f.flush();
@@ -417,9 +716,10 @@ RunWriter::RunWriter(const std::filesystem::path& path, const RestartPoint& r)
   try {
     h5::File f = h5::File::open_read_write(tmp, true);
     const std::int64_t version = format_version_of(f);
-    if (version < 4) {
+    if (version < 5) {
       // Format 1 has no commit record to cut back to; format 2 has one energy channel less;
-      // format 3's energy rows are unsynchronised and have no total_raw_J to append to.
+      // format 3's energy rows are unsynchronised and have no total_raw_J to append to; format
+      // 4 has no netCDF time coordinates and contact counts to append to.
       throw InputError(path.string() + ": written in format_version " + std::to_string(version) +
                        ", which cannot be appended to; run the case again to restart from it");
     }
@@ -497,6 +797,7 @@ void RunWriter::write_frame_data(std::int64_t step, double t, const Vector& y,
   const World& world = dynamics.world();
   const double radius = world.params().planet.radius_m;
   const std::int64_t step_v = step;
+  m.ds("frames/time").append(std::span<const double>(&t, 1));
   m.ds("frames/t_s").append(std::span<const double>(&t, 1));
   m.ds("frames/step").append(std::span<const std::int64_t>(&step_v, 1));
   {
@@ -538,6 +839,7 @@ void RunWriter::write_frame_data(std::int64_t step, double t, const Vector& y,
   // The datasets hold the same values as when each was appended at once.
   constexpr std::size_t kBlockRows = std::size_t{1} << 16;
   const auto start = static_cast<std::int64_t>(m.ds("contacts/bond").rows());
+  m.ds("contacts/time").append(std::span<const double>(&t, 1));
   m.ds("contacts/frame_start").append(std::span<const std::int64_t>(&start, 1));
   {
     std::vector<std::int64_t> pair;
@@ -567,6 +869,9 @@ void RunWriter::write_frame_data(std::int64_t step, double t, const Vector& y,
       }
     });
   }
+
+  const std::int64_t count = static_cast<std::int64_t>(m.ds("contacts/bond").rows()) - start;
+  m.ds("contacts/contact_count").append(std::span<const std::int64_t>(&count, 1));
 
   // Restart data: bonds, collision memory, stepper state, event count.
   const auto bstart = static_cast<std::int64_t>(m.ds("restart/bond_durability").rows());
@@ -632,6 +937,7 @@ void RunWriter::write_energy_data(std::int64_t step, double t, const EnergySnaps
   const auto one = [&](const char* name, double v) {
     m.ds(std::string("energy/") + name).append(std::span<const double>(&v, 1));
   };
+  one("time", t);
   m.ds("energy/step").append(std::span<const std::int64_t>(&step, 1));
   one("t_s", t);
   one("kinetic_J", e.kinetic_J);

@@ -45,6 +45,9 @@ struct RunMetadata {
   std::vector<std::pair<std::string, std::string>> parameters;  ///< effective, "section.key"
   /// Threads of the run that created the file (provenance only: results do not depend on it).
   int threads = 1;
+  /// The date and time (UTC) of t = 0, "YYYY-MM-DD HH:MM:SS", or empty for none: the time
+  /// coordinates' units are then "seconds since" it (CF), and plain "s" otherwise.
+  std::string reference_date;
 };
 
 /// Everything needed to continue a run bit for bit from a saved frame.

@@ -50,6 +50,9 @@ const std::array kLayout = {
     Entry{"frames/velocity_en_m_s", DType::f64, {F, 2}, false},
     Entry{"frames/complete", DType::i64, {F, 0}, false},
     Entry{"frames/kind", DType::u8, {F, 0}, false},
+    Entry{"frames/time", DType::f64, {F, 0}, false},
+    Entry{"contacts/time", DType::f64, {F, 0}, false},
+    Entry{"contacts/contact_count", DType::i64, {F, 0}, false},
     Entry{"contacts/frame_start", DType::i64, {F, 0}, true, B},
     Entry{"frames/step", DType::i64, {F, 0}, false},
     Entry{"frames/y", DType::f64, {F, Y}, false},
@@ -168,7 +171,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (in.ConsumeIntegralInRange<int>(0, 19) != 0) {
       f.write_attribute("format", in.PickValueInArray(kFormats));
     }
-    f.write_attribute("format_version", std::int64_t{in.ConsumeIntegralInRange<int>(0, 4)});
+    f.write_attribute("format_version", std::int64_t{in.ConsumeIntegralInRange<int>(0, 5)});
     for (const Entry& e : kLayout) write_entry(f, in, e, c);
     f.close();
   });

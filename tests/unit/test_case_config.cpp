@@ -1015,9 +1015,9 @@ TEST(CaseConfig, EffectiveParametersListEveryKeyOnce) {
   const CaseConfig c = parse(kMinimal);
   const auto list = c.effective_parameters();
   const auto map = as_map(c);
-  // case 2 + time 4 + output 4 + checks 3 + elements.source 1 + lattice 11 + model parameters
+  // case 2 + time 5 + output 4 + checks 3 + elements.source 1 + lattice 11 + model parameters
   // 43 + three uniform forcing fields (kind, turning angle, east, north) 12.
-  EXPECT_EQ(list.size(), 2u + 4u + 4u + 3u + 1u + 11u + kModelFieldCount + 12u);
+  EXPECT_EQ(list.size(), 2u + 5u + 4u + 3u + 1u + 11u + kModelFieldCount + 12u);
   std::size_t model_keys = 0;
   for (const auto& [k, v] : list) {
     for (const char* s :

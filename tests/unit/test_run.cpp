@@ -134,7 +134,7 @@ TEST_F(RunTest, EnergyRowsAreSynchronisedAndKeepTheRawTotal) {
     EXPECT_LT(max_rel_drift(sync), 1.1e-2);
     EXPECT_GT(max_rel_drift(raw), 5e-2);
     const model::EnergySeries es = model::read_energy(*o.output);
-    EXPECT_EQ(es.format_version, 4);
+    EXPECT_EQ(es.format_version, 5);
     ASSERT_EQ(es.columns.at(4), "total_J");
     ASSERT_EQ(es.columns.at(9), "total_raw_J");
     EXPECT_EQ(es.rows.back()[9], raw.back());
