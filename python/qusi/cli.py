@@ -1,0 +1,129 @@
+"""python -m qusi plot RUN.h5 --out DIR [--times T1,T2,...] [--color FIELD] [--animate gif|mp4|none]
+
+Writes DIR/snapshot-<t>s.png for each time (default: the first and the last frame; all with the
+same colour limits and axes) and DIR/animation.gif or .mp4. Exit codes as qusi's
+(app/exit_codes.hpp): 0 ok, 1 internal error, 2 bad input (nothing written).
+"""
+
+import argparse
+import os
+import shutil
+import sys
+
+EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class BadInput(Exception):
+    pass
+
+
+def _parser():
+    from . import plot
+
+    p = argparse.ArgumentParser(prog="qusi", description="QuSI-DEM run files: pictures.")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    pp = sub.add_parser("plot", help="snapshots and an animation of a run file",
+                        description="Draw a run's elements: DIR/snapshot-<t>s.png per time and "
+                        "DIR/animation.gif (or .mp4). Exit codes: 0 ok, 1 internal error, "
+                        "2 bad input (nothing written).")
+    pp.add_argument("run", metavar="RUN.h5", help="run file written by qusi run")
+    pp.add_argument("--out", required=True, metavar="DIR", help="output directory (created)")
+    pp.add_argument("--times", metavar="T1,T2,...",
+                    help="snapshot times in s, comma-separated (the nearest frame each; default: "
+                    "the first and the last frame)")
+    pp.add_argument("--color", default="speed", choices=plot.field_names(),
+                    help="colour field (default speed)")
+    pp.add_argument("--animate", default="gif", choices=("gif", "mp4", "none"),
+                    help="animation format (default gif)")
+    pp.add_argument("--fps", type=float, default=8.0, help="animation frames per second (> 0)")
+    pp.add_argument("--max-frames", type=int, default=None, metavar="N",
+                    help="at most N evenly spaced frames in the animation (>= 1; default all)")
+    pp.add_argument("--dpi", type=int, default=150, help="snapshot resolution (>= 50; default 150)")
+    return p
+
+
+def _plan(args):
+    """Everything checked before anything is written: (run, frames, out paths)."""
+    from . import run as qrun
+
+    path = args.run
+    if not os.path.isfile(path):
+        raise BadInput(f"{path}: no such file; allowed: a run file written by qusi run (HDF5)")
+    try:
+        run = qrun.open(path)
+    except (qrun.NotARunFile, OSError) as e:
+        raise BadInput(f"{e}; allowed: a run file written by qusi run (HDF5, format "
+                       f"'qusi-run')") from None
+    if run.n_frames == 0:
+        raise BadInput(f"{path}: the run has no complete frame yet; allowed: a run file with at "
+                       "least one frame")
+    t0, t1 = float(run.times[0]), float(run.times[-1])
+    if args.times is None:
+        frames = sorted({0, run.n_frames - 1})
+    else:
+        frames = []
+        for text in args.times.split(","):
+            try:
+                t = float(text)
+            except ValueError:
+                raise BadInput(f"--times: {text.strip()!r} is not a number; allowed: "
+                               f"comma-separated times in s from {t0:g} to {t1:g} "
+                               f"(the frames of {path})") from None
+            try:
+                frames.append(run.frame_index(t))
+            except ValueError:
+                raise BadInput(f"--times: {t:g} s is outside the run {path}; allowed: times from "
+                               f"{t0:g} to {t1:g} s") from None
+        frames = sorted(set(frames))
+    if not args.fps > 0:
+        raise BadInput(f"--fps {args.fps:g}: allowed a number > 0")
+    if args.max_frames is not None and args.max_frames < 1:
+        raise BadInput(f"--max-frames {args.max_frames}: allowed an integer >= 1")
+    if args.dpi < 50:
+        raise BadInput(f"--dpi {args.dpi}: allowed an integer >= 50")
+    if args.animate == "mp4":
+        import matplotlib
+
+        ffmpeg = matplotlib.rcParams["animation.ffmpeg_path"]
+        if shutil.which(ffmpeg) is None:
+            raise BadInput(f"--animate mp4 needs ffmpeg ({ffmpeg!r} is not on PATH); allowed: "
+                           "gif, none, or mp4 with ffmpeg installed")
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise BadInput(f"--out {args.out}: exists and is not a directory; allowed: a directory "
+                       "(created if missing)")
+    return run, frames
+
+
+def plot_command(args):
+    from . import plot
+
+    run, frames = _plan(args)
+    with run:
+        os.makedirs(args.out, exist_ok=True)
+        vlim = plot.limits(run, args.color, frames)
+        for k in frames:
+            out = os.path.join(args.out, f"snapshot-{float(run.times[k]):g}s.png")
+            plot.snapshot(run, time=float(run.times[k]), color=args.color, out=out, vlim=vlim,
+                          frames_for_limits=frames, dpi=args.dpi)
+            print(out)
+        if args.animate != "none":
+            out = os.path.join(args.out, f"animation.{args.animate}")
+            plot.animate(run, out=out, color=args.color, fps=args.fps,
+                         max_frames=args.max_frames)
+            print(out)
+    return EXIT_OK
+
+
+def main(argv=None):
+    parser = _parser()
+    args = parser.parse_args(argv)  # bad options: argparse prints usage and exits with 2
+    try:
+        if args.command == "plot":
+            return plot_command(args)
+    except BadInput as e:
+        sys.stderr.write(f"qusi plot: error: {e}\n")
+        return EXIT_BAD_INPUT
+    except Exception as e:  # noqa: BLE001 - an unexpected failure is an internal error
+        sys.stderr.write(f"qusi plot: internal error: {type(e).__name__}: {e}\n")
+        return EXIT_INTERNAL
+    return EXIT_INTERNAL
