@@ -6,7 +6,8 @@
 Elements are drawn in the run's local projection (Lambert azimuthal equal-area about the mean
 centroid, km; ``run.projection``) as one matplotlib PolyCollection, which stays fast for 10^5
 elements. Ice is coloured by the field; coast elements are grey and control elements ochre
-whatever the field (except ``color="kind"``, which colours all three).
+whatever the field (except ``color="kind"``, which colours all three); ice elements that do not
+move freely (prescribed or fixed motion, the drivers of the idealised cases) are hatched.
 
 Fields (the table FIELDS; ``python -m qusi plot --color`` takes the same names):
 
@@ -221,6 +222,17 @@ class _Drawing:
                                    norm=self.norm, edgecolors="0.25" if edge else "face",
                                    linewidths=edge if edge else 0.0, zorder=2)
         ax.add_collection(self.coll)
+        # Ice elements that do not move freely (prescribed or fixed: the idealised cases' drivers)
+        # are hatched over their colour.
+        motion = run.elements["motion"].values if "motion" in run.elements else np.zeros(n)
+        self.driven = (kinds == 0) & (motion != 0)
+        self.overlay = None
+        if self.driven.any():
+            self.overlay = PolyCollection(np.zeros((int(self.driven.sum()),
+                                                    max(run.max_vertices, 1), 2)),
+                                          facecolors="none", edgecolors="0.5", hatch="///",
+                                          linewidths=0.6, zorder=3)
+            ax.add_collection(self.overlay)
         fixed_face = np.zeros((n, 4))
         fixed_face[kinds == 1] = mcolors.to_rgba(COAST_COLOUR)
         fixed_face[kinds == 2] = mcolors.to_rgba(CONTROL_COLOUR)
@@ -250,6 +262,10 @@ class _Drawing:
                     handles.append(mpatches.Patch(color=COAST_COLOUR, label="coast"))
                 if (kinds == 2).any():
                     handles.append(mpatches.Patch(color=CONTROL_COLOUR, label="control"))
+            for code, name in ((2, "prescribed"), (1, "fixed")):
+                if (self.driven & (motion == code)).any():
+                    handles.append(mpatches.Patch(facecolor="none", edgecolor="0.5",
+                                                  hatch="///", label=name))
                 missing = np.isnan(self.field.values(run, self.frame0)[self.ice]).any()
                 if self.field.missing and missing:
                     handles.append(mpatches.Patch(color=MISSING_COLOUR, label=self.field.missing))
@@ -261,6 +277,8 @@ class _Drawing:
         run = self.run
         verts = run.outlines(frame, "local")
         self.coll.set_verts(verts)
+        if self.overlay is not None:
+            self.overlay.set_verts(verts[self.driven])
         values = self.field.values(run, frame) / self.factor
         if self.color == "kind":
             self.coll.set_array(None)

@@ -1,0 +1,164 @@
+"""qusi.plot and the plot command line (python -m qusi plot, qusi plot)."""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import qusi
+import qusi.plot
+
+from conftest import PYTHON_DIR
+
+
+@pytest.mark.parametrize("color", list(qusi.plot.FIELDS))
+def test_snapshot_of_every_field(sheet_file, tmp_path, color):
+    out = tmp_path / f"snap-{color}.png"
+    with qusi.open(sheet_file) as run:
+        qusi.plot.snapshot(run, time=60.0, color=color, out=out, figsize=(6.0, 5.0), dpi=150)
+    with Image.open(out) as im:
+        assert im.size == (900, 750)
+        colours = im.convert("RGB").getcolors(maxcolors=1 << 20)
+        assert len(colours) > 20  # polygons, a colour bar and text, not a blank page
+
+
+def test_snapshot_time_outside_the_run(sheet_file):
+    with qusi.open(sheet_file) as run:
+        with pytest.raises(ValueError, match="outside.*0 to 120 s"):
+            qusi.plot.snapshot(run, time=500.0)
+        with pytest.raises(ValueError, match="allowed speed, spin, damage"):
+            qusi.plot.snapshot(run, color="colour")
+
+
+def test_damage_counts_the_failed_bonds(tension_file):
+    """Both bonds of the row fail (two events): at the end every element has lost all of its
+    bonds (damage 1); in the first frame none (damage 0)."""
+    with qusi.open(tension_file) as run:
+        assert run.events.sizes["event"] == 2
+        field = qusi.plot.FIELDS["damage"]
+        assert np.array_equal(field.values(run, 0), [0.0, 0.0, 0.0])
+        assert np.array_equal(field.values(run, -1), [1.0, 1.0, 1.0])
+        # Halfway through, before the failure at 17.3 s, the bonds are intact.
+        assert np.array_equal(field.values(run, run.frame_index(10.0)), [0.0, 0.0, 0.0])
+
+
+def test_stress_is_the_mean_of_the_element_contacts(sheet_file):
+    with qusi.open(sheet_file) as run:
+        c = run.contacts_at(1)
+        pair, s = c["pair"].values, c["sigma_n"].values
+        mean = qusi.plot.FIELDS["stress"].values(run, 1)
+        for e in (0, 17, 500):
+            mine = (pair[:, 0] == e) | (pair[:, 1] == e)
+            assert mean[e] == pytest.approx(s[mine].mean(), rel=1e-14)
+
+
+def test_animate_gif(sheet_file, tmp_path):
+    out = tmp_path / "run.gif"
+    with qusi.open(sheet_file) as run:
+        qusi.plot.animate(run, out=out, color="speed", fps=4, figsize=(4.0, 3.2), dpi=100)
+        frames = run.n_frames
+    with Image.open(out) as im:
+        assert im.size == (400, 320)
+        assert im.n_frames == frames
+
+
+def test_animate_mp4(sheet_file, tmp_path):
+    out = tmp_path / "run.mp4"
+    with qusi.open(sheet_file) as run:
+        qusi.plot.animate(run, out=out, color="damage", fps=4, figsize=(4.0, 3.2), dpi=100)
+    assert out.stat().st_size > 1000
+    probe = subprocess.run(["ffprobe", "-v", "error", "-select_streams", "v:0", "-count_frames",
+                            "-show_entries", "stream=width,height,nb_read_frames", "-of", "csv=p=0",
+                            str(out)], capture_output=True, text=True, check=True)
+    assert probe.stdout.strip() == "400,320,3"
+
+
+def test_animate_refuses_an_unknown_extension(sheet_file, tmp_path):
+    with qusi.open(sheet_file) as run:
+        with pytest.raises(ValueError, match=r"run.avi.*\.gif, \.mp4"):
+            qusi.plot.animate(run, out=tmp_path / "run.avi")
+    assert not (tmp_path / "run.avi").exists()
+
+
+def test_animation_frames_keep_the_ends():
+    class R:
+        n_frames = 101
+
+    assert qusi.plot.animation_frames(R(), 30)[0] == 0
+    assert qusi.plot.animation_frames(R(), 30)[-1] == 100
+    assert len(qusi.plot.animation_frames(R(), 30)) == 30
+    assert qusi.plot.animation_frames(R(), None) == list(range(101))
+
+
+# -- command line -------------------------------------------------------------------------------
+
+def _python_cli(*args):
+    env = dict(os.environ, PYTHONPATH=PYTHON_DIR)
+    return subprocess.run(["/usr/bin/python3", "-m", "qusi", "plot", *args], capture_output=True,
+                          text=True, env=env)
+
+
+def _qusi_cli(qusi_bin, *args):
+    return subprocess.run([qusi_bin, "plot", *args], capture_output=True, text=True)
+
+
+@pytest.fixture(params=["python", "qusi"])
+def cli(request, qusi_bin):
+    """Both entry points: python -m qusi plot, and the C++ qusi plot that runs it."""
+    if request.param == "python":
+        return _python_cli
+    return lambda *a: _qusi_cli(qusi_bin, *a)
+
+
+def test_cli_writes_snapshots_and_animation(cli, sheet_file, tmp_path):
+    out = tmp_path / "plots"
+    done = cli(sheet_file, "--out", str(out), "--times", "0,120", "--color", "stress",
+               "--animate", "gif", "--fps", "5", "--dpi", "150")
+    assert done.returncode == 0, done.stderr
+    assert sorted(os.listdir(out)) == ["animation.gif", "snapshot-0s.png", "snapshot-120s.png"]
+    for name in ("snapshot-0s.png", "snapshot-120s.png"):
+        with Image.open(out / name) as im:
+            assert im.size == (1125, 900)  # 7.5 x 6 in at 150 dpi
+    with Image.open(out / "animation.gif") as im:
+        assert im.n_frames == 3
+
+
+@pytest.mark.parametrize("args, message", [
+    (["{missing}"], "missing.h5: no such file"),
+    (["{text}"], "case.toml: not an HDF5 file"),
+    (["{run}", "--color", "colour"], "--color: invalid choice: 'colour' (choose from 'speed'"),
+    (["{run}", "--times", "0,500"], "--times: 500 s is outside the run"),
+    (["{run}", "--times", "0,x"], "--times: 'x' is not a number; allowed: comma-separated"),
+    (["{run}", "--animate", "avi"], "--animate: invalid choice: 'avi' (choose from 'gif', 'mp4',"),
+    (["{run}", "--fps", "0"], "--fps 0: allowed a number > 0"),
+])
+def test_cli_bad_input(cli, sheet_file, tmp_path, args, message):
+    text = tmp_path / "case.toml"
+    text.write_text("[case]\n")
+    names = {"missing": str(tmp_path / "missing.h5"), "text": str(text), "run": sheet_file}
+    out = tmp_path / "never"
+    done = cli(*[a.format(**names) for a in args], "--out", str(out))
+    assert done.returncode == 2, (done.stdout, done.stderr)
+    assert message in done.stderr
+    assert not out.exists()
+
+
+def test_cli_help_lists_the_fields(cli):
+    done = cli("--help")
+    assert done.returncode == 0
+    for name in qusi.plot.FIELDS:
+        assert name in done.stdout
+
+
+def test_import_without_core_and_without_matplotlib():
+    """import qusi loads neither matplotlib (qusi.plot is imported on first use) nor needs the
+    compiled _core."""
+    code = ("import sys, qusi; assert 'matplotlib' not in sys.modules; "
+            "print(qusi.has_core, type(qusi.plot).__name__)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=dict(os.environ, PYTHONPATH=PYTHON_DIR))
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split()[1] == "module"
