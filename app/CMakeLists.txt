@@ -5,11 +5,14 @@ qusi_library(qusi_runner
   DEPS qusi_verification qusi_cases qusi_integrators qusi_core)
 
 add_executable(qusi main.cpp commands.cpp cmd_check_elements.cpp cmd_run.cpp cmd_list.cpp cmd_audit.cpp cmd_mesh.cpp
-               cmd_suite.cpp cmd_compare.cpp)
+               cmd_suite.cpp cmd_compare.cpp cmd_plot.cpp)
 target_include_directories(qusi PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(qusi PRIVATE qusi_runner qusi_verification qusi_meshgen qusi_reports
                                    nlohmann_json::nlohmann_json CLI11::CLI11)
 # The suite runs the report generator from the source tree.
 set_source_files_properties(cmd_suite.cpp PROPERTIES
   COMPILE_DEFINITIONS QUSI_REPORTS_DIR="${PROJECT_SOURCE_DIR}/reports")
+# qusi plot runs the Python package (python/qusi) from the source tree.
+set_source_files_properties(cmd_plot.cpp PROPERTIES
+  COMPILE_DEFINITIONS QUSI_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
 qusi_target_warnings(qusi)

@@ -10,6 +10,7 @@ void register_commands(CLI::App& app, Commands& commands) {
   register_mesh(app, commands);
   register_suite(app, commands);
   register_compare(app, commands);
+  register_plot(app, commands);
 }
 
 }  // namespace qusi::app
