@@ -30,6 +30,12 @@ try:
 except ImportError:  # the report still works without the provenance of the HDF5 files
     h5py = None
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+try:
+    import qusi.plot  # noqa: E402 - the floe pictures (python/qusi, docs/python.md)
+except ImportError:  # the report still works without them
+    qusi = None
+
 GLOBAL = ["t_s", "kinetic_J", "bond_J", "collision_J", "total_J", "prescribed_work_J",
           "friction_loss_J", "viscous_loss_J", "damage_loss_J", "residual_J"]
 
@@ -623,6 +629,39 @@ def plot_energy_levels(rows, kind, out_dir):
     return [(kind, path)]
 
 
+def floe_figures(case, run_dir, out_dir):
+    """The case's elements from its run file (qusi.plot): the first and the last frame side by
+    side (PNG) and, when anything moves (a speed or a spin above 0), a small GIF of at most 30
+    frames. Coloured by bond damage when bonds failed, by speed otherwise. Returns the paths."""
+    path = os.path.join(run_dir, os.path.basename(case.get("h5") or ""))
+    if qusi is None or not case.get("h5") or not os.path.exists(path):
+        return []
+    out = []
+    with qusi.open(path) as run:
+        color = "damage" if run.events.sizes.get("event", 0) > 0 else "speed"
+        frames = sorted({0, run.n_frames - 1})
+        vlim = qusi.plot.limits(run, color, frames)
+        fig, axes = plt.subplots(1, len(frames), figsize=(5.5 * len(frames), 4.4), squeeze=False)
+        for ax, k in zip(axes[0], frames):
+            qusi.plot.snapshot(run, time=float(run.times[k]), color=color, ax=ax, vlim=vlim,
+                               frames_for_limits=frames)
+            ax.set_title(f"t = {run.times[k]:g} s (frame {k})")
+        fig.suptitle(f"{case['name']}: {run.n_elements} elements", fontsize=11)
+        png = os.path.join(out_dir, f"floes-{case['name']}.png")
+        fig.tight_layout()
+        fig.savefig(png, dpi=100)
+        plt.close(fig)
+        out.append(png)
+        speed = np.nanmax(run.frames["speed"].values, initial=0.0)
+        spin = np.nanmax(np.abs(run.frames["spin"].values), initial=0.0)
+        if speed > 0.0 or spin > 0.0:
+            gif = os.path.join(out_dir, f"floes-{case['name']}.gif")
+            qusi.plot.animate(run, out=gif, color=color, fps=6, max_frames=30,
+                              figsize=(4.8, 3.6), dpi=72)
+            out.append(gif)
+    return out
+
+
 def h5_provenance(run_dir, cases):
     if h5py is None:
         return {}
@@ -661,6 +700,7 @@ def main(argv):
     for c in idealised:
         if c.get("csv"):
             case_plots[c["name"]] = plot_case(c, plot_dir, run_dir)
+    floe_plots = {c["name"]: floe_figures(c, run_dir, plot_dir) for c in idealised}
     conv_rows = []
     conv_file = os.path.join(out, "convergence.json")
     if os.path.exists(conv_file):
@@ -804,6 +844,9 @@ def main(argv):
         if c["name"] in case_plots:
             md.append(f"![{c['name']}]({rel(case_plots[c['name']])})\n")
             h.append(f"<img src='{rel(case_plots[c['name']])}' alt='{c['name']}'>")
+        for path in floe_plots[c["name"]]:
+            md.append(f"![{c['name']} floes]({rel(path)})\n")
+            h.append(f"<img src='{rel(path)}' alt='{c['name']} floes'>")
         if c.get("events"):
             ev = "; ".join(f"t = {e['t_s']:.4g} s pair {e['pair']} {e['mode']}"
                            f"{' → collision' if e['became_collision'] else ''}"

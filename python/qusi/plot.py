@@ -26,6 +26,7 @@ Fields (the table FIELDS; ``python -m qusi plot --color`` takes the same names):
 
 import os
 import shutil
+import subprocess
 
 import matplotlib
 
@@ -34,13 +35,13 @@ if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.b
     # chose its own backend before importing qusi.plot keeps it).
     if not os.environ.get("DISPLAY") and not os.environ.get("MPLBACKEND"):
         matplotlib.use("Agg")
-import matplotlib.animation as animation  # noqa: E402
 import matplotlib.colors as mcolors  # noqa: E402
 import matplotlib.patches as mpatches  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker as mticker  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import PolyCollection  # noqa: E402
+from mpl_toolkits.axes_grid1 import make_axes_locatable  # noqa: E402
 
 COAST_COLOUR = "0.55"
 CONTROL_COLOUR = "#c8962e"
@@ -243,7 +244,9 @@ class _Drawing:
         ax.ticklabel_format(useOffset=False, style="plain")
         fig = ax.figure
         mappable = matplotlib.cm.ScalarMappable(norm=self.norm, cmap=self.cmap)
-        cb = fig.colorbar(mappable, ax=ax, shrink=0.85, pad=0.02)
+        # A colour bar as tall as the equal-aspect axes, in an axes of its own beside them.
+        cax = make_axes_locatable(ax).append_axes("right", size="4%", pad=0.1)
+        cb = fig.colorbar(mappable, cax=cax)
         if color == "kind":
             cb.set_ticks([0, 1, 2])
             cb.set_ticklabels(["ice", "coast", "control"])
@@ -270,7 +273,9 @@ class _Drawing:
                 if self.field.missing and missing:
                     handles.append(mpatches.Patch(color=MISSING_COLOUR, label=self.field.missing))
             if handles:
-                ax.legend(handles=handles, loc="upper right", framealpha=0.85)
+                # Below the axes, so that it hides no element.
+                ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13),
+                          ncol=len(handles), frameon=False)
         self.bounds = None
 
     def update(self, frame):
@@ -353,37 +358,82 @@ def animation_frames(run, max_frames=None):
     return sorted(set(np.linspace(0, n - 1, max_frames).round().astype(int).tolist()))
 
 
+def _frames_rgba(fig, d, frames):
+    """RGBA images of the figure at each frame, each drawn once: the still parts (axes, ticks,
+    colour bar, legend) are rendered once and restored, and only the elements and the title are
+    drawn per frame (matplotlib's own writers redraw the whole figure, twice, per frame)."""
+    moving = [d.coll, d.ax.title] + ([d.overlay] if d.overlay is not None else [])
+    for artist in moving:
+        artist.set_animated(True)
+    canvas = fig.canvas
+    canvas.draw()
+    still = canvas.copy_from_bbox(fig.bbox)
+    for k in frames:
+        canvas.restore_region(still)
+        d.update(k)
+        for artist in moving:
+            fig.draw_artist(artist)
+        yield np.asarray(canvas.buffer_rgba()).copy()
+
+
+def _write_gif(images, out, fps):
+    """Through Pillow, as matplotlib's PillowWriter: an adaptive palette per frame, looping."""
+    from PIL import Image
+
+    pics = [Image.fromarray(im, "RGBA").convert("RGB").quantize(colors=255) for im in images]
+    pics[0].save(out, save_all=True, append_images=pics[1:], duration=int(round(1000.0 / fps)),
+                 loop=0)
+
+
+def _write_mp4(images, out, fps, ffmpeg):
+    """Through ffmpeg, as matplotlib's FFMpegWriter: raw RGBA frames on a pipe, H.264 out."""
+    images = iter(images)
+    first = next(images)
+    h, w = first.shape[:2]
+    cmd = [ffmpeg, "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgba", "-s",
+           f"{w}x{h}", "-r", f"{fps:g}", "-i", "-", "-c:v", "libx264", "-pix_fmt", "yuv420p",
+           str(out)]
+    proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        proc.stdin.write(first.tobytes())
+        for im in images:
+            proc.stdin.write(im.tobytes())
+        proc.stdin.close()
+    except BrokenPipeError:
+        pass
+    err = proc.stderr.read().decode(errors="replace")
+    if proc.wait() != 0:
+        raise RuntimeError(f"{out}: ffmpeg failed ({' '.join(cmd)}): {err.strip()}")
+
+
 def animate(run, out="run.gif", color="speed", fps=8, max_frames=None, figsize=(6.4, 5.2),
             dpi=100):
     """Write an animation of every frame (or max_frames of them): GIF through Pillow, MP4 through
-    ffmpeg (FFMpegWriter, H.264). Colour limits are fixed over the frames shown so colours
-    compare across time. Returns the path."""
+    ffmpeg (H.264, yuv420p). Colour limits are fixed over the frames shown so colours compare
+    across time. Returns the path."""
     ext = _check_out(out, ("gif", "mp4"))
     _field(color)
     if not fps > 0:
         raise ValueError(f"fps {fps}: allowed a number > 0")
-    if ext == "mp4" and shutil.which(matplotlib.rcParams["animation.ffmpeg_path"]) is None:
-        raise RuntimeError(f"{out}: writing MP4 needs ffmpeg "
-                           f"({matplotlib.rcParams['animation.ffmpeg_path']!r} is not on PATH); "
+    ffmpeg = matplotlib.rcParams["animation.ffmpeg_path"]
+    if ext == "mp4" and shutil.which(ffmpeg) is None:
+        raise RuntimeError(f"{out}: writing MP4 needs ffmpeg ({ffmpeg!r} is not on PATH); "
                            "install it or write a .gif")
     frames = animation_frames(run, max_frames)
     if ext == "mp4":  # H.264 with yuv420p needs even pixel sizes
         figsize = tuple(2 * round(s * dpi / 2) / dpi for s in figsize)
     with plt.rc_context(STYLE):
         fig, ax = plt.subplots(figsize=figsize, dpi=dpi)
-        d = _Drawing(run, color, ax, limits(run, color, frames), frames[-1])
-        d.fit(frames)
-        d.update(frames[0])
-        fig.tight_layout()
-        anim = animation.FuncAnimation(fig, lambda k: (d.update(k), d.coll)[1:], frames=frames,
-                                       blit=False, repeat=False)
-        if ext == "gif":
-            writer = animation.PillowWriter(fps=fps)
-        else:
-            writer = animation.FFMpegWriter(fps=fps, codec="libx264",
-                                            extra_args=["-pix_fmt", "yuv420p"])
         try:
-            anim.save(str(out), writer=writer, dpi=dpi)
+            d = _Drawing(run, color, ax, limits(run, color, frames), frames[-1])
+            d.fit(frames)
+            d.update(frames[0])
+            fig.tight_layout()
+            images = _frames_rgba(fig, d, frames)
+            if ext == "gif":
+                _write_gif(list(images), str(out), fps)
+            else:
+                _write_mp4(images, str(out), fps, ffmpeg)
         finally:
             plt.close(fig)
     return str(out)
