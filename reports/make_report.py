@@ -645,8 +645,10 @@ def floe_figures(case, run_dir, out_dir):
         for ax, k in zip(axes[0], frames):
             qusi.plot.snapshot(run, time=float(run.times[k]), color=color, ax=ax, vlim=vlim,
                                frames_for_limits=frames)
-            ax.set_title(f"t = {run.times[k]:g} s (frame {k})")
+            ax.set_title(f"t = {run.times[k]:g} s (frame {k})", fontsize=10)
         fig.suptitle(f"{case['name']}: {run.n_elements} elements", fontsize=11)
+        aspect = np.ptp(axes[0, 0].get_ylim()) / np.ptp(axes[0, 0].get_xlim())
+        fig.set_size_inches(5.5 * len(frames), min(max(3.9 * aspect + 1.7, 3.0), 6.5))
         png = os.path.join(out_dir, f"floes-{case['name']}.png")
         fig.tight_layout()
         fig.savefig(png, dpi=100)

@@ -39,6 +39,7 @@ import matplotlib.colors as mcolors  # noqa: E402
 import matplotlib.patches as mpatches  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker as mticker  # noqa: E402
+import matplotlib.transforms as mtransforms  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import PolyCollection  # noqa: E402
 from mpl_toolkits.axes_grid1 import make_axes_locatable  # noqa: E402
@@ -274,8 +275,10 @@ class _Drawing:
                     handles.append(mpatches.Patch(color=MISSING_COLOUR, label=self.field.missing))
             if handles:
                 # Below the axes, so that it hides no element.
-                ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13),
-                          ncol=len(handles), frameon=False)
+                # (32 pt below the axes: under the tick labels and the x label).
+                below = mtransforms.offset_copy(ax.transAxes, fig=fig, y=-32, units="points")
+                ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0),
+                          bbox_transform=below, ncol=len(handles), frameon=False)
         self.bounds = None
 
     def update(self, frame):
@@ -377,10 +380,13 @@ def _frames_rgba(fig, d, frames):
 
 
 def _write_gif(images, out, fps):
-    """Through Pillow, as matplotlib's PillowWriter: an adaptive palette per frame, looping."""
+    """Through Pillow: one palette for every frame, made from the first (which holds the whole
+    colour bar), without dithering, so the frames compress well and colours do not flicker."""
     from PIL import Image
 
-    pics = [Image.fromarray(im, "RGBA").convert("RGB").quantize(colors=255) for im in images]
+    rgb = [Image.fromarray(im, "RGBA").convert("RGB") for im in images]
+    palette = rgb[0].quantize(colors=255, dither=Image.Dither.NONE)
+    pics = [palette] + [im.quantize(palette=palette, dither=Image.Dither.NONE) for im in rgb[1:]]
     pics[0].save(out, save_all=True, append_images=pics[1:], duration=int(round(1000.0 / fps)),
                  loop=0)
 
