@@ -221,7 +221,8 @@ class _Drawing:
         n = run.n_elements
         edge = 0.25 if n <= 3000 else (0.1 if n <= 20000 else 0.0)
         self.coll = PolyCollection(np.zeros((n, max(run.max_vertices, 1), 2)), cmap=self.cmap,
-                                   norm=self.norm, edgecolors="0.25" if edge else "face",
+                                   norm=self.norm,
+                                   edgecolors=(0.0, 0.0, 0.0, 0.4) if edge else "face",
                                    linewidths=edge if edge else 0.0, zorder=2)
         ax.add_collection(self.coll)
         # Ice elements that do not move freely (prescribed or fixed: the idealised cases' drivers)

@@ -332,8 +332,12 @@ class Run:
         if "channels_J" in g:
             ch = g["channels_J"]
             columns = _text(ch.attrs.get("columns", b""))
-            columns = columns.split(",") if isinstance(columns, str) and columns else \
-                [f"channel_{k}" for k in range(ch.shape[1])]
+            if isinstance(columns, str):  # format 4: one comma-separated string
+                columns = columns.split(",") if columns else []
+            else:  # an array of names (bytes or str)
+                columns = [str(_text(c)) for c in np.ravel(columns)]
+            if len(columns) != ch.shape[1]:
+                columns = [f"channel_{k}" for k in range(ch.shape[1])]
             values = ch[:rows]
             data["channels"] = xr.Variable(("time", "channel"), values, _attrs(
                 ch, "J", "accumulated work per channel (inputs signed, losses >= 0)"))
@@ -494,7 +498,7 @@ class Run:
         if not self.contacts.data_vars:
             return xr.Dataset()
         a, b = int(self._starts[k]), int(self._ends[k])
-        return self.contacts.drop_vars(["frame_start", "count"]).isel(
+        return self.contacts.drop_vars(["frame_start", "count", "time"]).isel(
             contact=slice(a, b)).load()
 
     # -- lifetime -------------------------------------------------------------------------------

@@ -254,3 +254,25 @@ def test_outlines_at_the_antimeridian_do_not_wrap(antimeridian_file):
         xy = run.outlines(0, "local")
         assert np.abs(xy).max() < 15.0  # km, about the mean centroid: an 8 x 8 km sheet
         assert abs(abs(run.projection.lon_deg) - 180.0) < 0.1
+
+
+def test_dimension_scales_and_cf_attributes_of_later_formats(sheet_file, tmp_path):
+    """What format_version 5 adds (netCDF-4 dimension scales, units/long_name as variable-length
+    strings, names as string arrays) is read or ignored, never an error."""
+    path = tmp_path / "v5.h5"
+    shutil.copy(sheet_file, path)
+    with h5py.File(path, "a") as f:
+        columns = f["energy/channels_J"].attrs["columns"].decode().split(",")
+        f.attrs["format_version"] = 5
+        scale = f.create_dataset("frames/time", data=f["frames/t_s"][:])
+        scale.make_scale("time")
+        f["frames/t_s"].dims[0].attach_scale(scale)
+        f["elements/area_m2"].attrs["units"] = "m2 (own gnomonic plane)"
+        f["elements/area_m2"].attrs["long_name"] = "element area"
+        f["energy/channels_J"].attrs["columns"] = np.array(columns, dtype=h5py.string_dtype())
+    with qusi.open(path) as run:
+        assert run.format_version == 5
+        assert run.elements["area"].attrs["units"] == "m2 (own gnomonic plane)"
+        assert run.elements["area"].attrs["long_name"] == "element area"
+        assert list(run.energy["channel"].values) == columns
+        assert "time" not in run.frames.data_vars and run.frames.sizes["time"] == 3
