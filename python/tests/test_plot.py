@@ -162,3 +162,16 @@ def test_import_without_core_and_without_matplotlib():
                           env=dict(os.environ, PYTHONPATH=PYTHON_DIR))
     assert done.returncode == 0, done.stderr
     assert done.stdout.split()[1] == "module"
+
+
+def test_qusi_plot_takes_the_python_dir_from_the_environment(qusi_bin, tmp_path):
+    """QUSI_PYTHON_DIR overrides the compiled-in source tree: an empty directory has no qusi
+    package, so Python fails (exit 1) where the default one succeeds."""
+    env = dict(os.environ, QUSI_PYTHON_DIR=str(tmp_path))
+    env.pop("PYTHONPATH", None)  # qusi plot appends it after QUSI_PYTHON_DIR
+    done = subprocess.run([qusi_bin, "plot", "--help"], capture_output=True, text=True, env=env)
+    assert done.returncode == 1
+    assert "No module named qusi" in done.stderr
+    env["QUSI_PYTHON_DIR"] = PYTHON_DIR
+    done = subprocess.run([qusi_bin, "plot", "--help"], capture_output=True, text=True, env=env)
+    assert done.returncode == 0 and "--color" in done.stdout
