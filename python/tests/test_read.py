@@ -264,9 +264,10 @@ def test_dimension_scales_and_cf_attributes_of_later_formats(sheet_file, tmp_pat
     with h5py.File(path, "a") as f:
         columns = f["energy/channels_J"].attrs["columns"].decode().split(",")
         f.attrs["format_version"] = 5
-        scale = f.create_dataset("frames/time", data=f["frames/t_s"][:])
-        scale.make_scale("time")
-        f["frames/t_s"].dims[0].attach_scale(scale)
+        if "frames/time" not in f:  # a format 4 binary: add format 5's time scale
+            scale = f.create_dataset("frames/time", data=f["frames/t_s"][:])
+            scale.make_scale("time")
+            f["frames/t_s"].dims[0].attach_scale(scale)
         f["elements/area_m2"].attrs["units"] = "m2 (own gnomonic plane)"
         f["elements/area_m2"].attrs["long_name"] = "element area"
         f["energy/channels_J"].attrs["columns"] = np.array(columns, dtype=h5py.string_dtype())
