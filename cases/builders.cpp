@@ -69,13 +69,8 @@ model::ElementFile polygon_row(const BuilderParams& p, double radius_m, RowShape
   if (!(s > 0.0)) throw InputError("builder " + name + ": side_m must be > 0");
   if (!(gap >= 0.0)) throw InputError("builder " + name + ": gap_m must be >= 0");
   const double stagger = get(p, kRowParams, "stagger_m");
-  const geom::Mat3 enu = geom::east_north_up(
-      geom::unit_from_lonlat({geom::deg_to_rad(get(p, kRowParams, "lon_deg")),
-                              geom::deg_to_rad(get(p, kRowParams, "lat_deg"))}));
   // Gnomonic plane of the centre with x east, y north.
-  const auto to_sphere = [&](const geom::Vec2& v) {
-    return geom::Vec3(radius_m * enu.col(2) + v.x() * enu.col(0) + v.y() * enu.col(1)).normalized();
-  };
+  const geom::Mat3 enu = plane_frame(get(p, kRowParams, "lon_deg"), get(p, kRowParams, "lat_deg"));
   const double apothem = shape == RowShape::hexagon ? 0.5 * std::sqrt(3.0) * s : 0.5 * s;
   const double pitch = 2.0 * apothem + gap;
   model::ElementFile file;
@@ -102,10 +97,8 @@ model::ElementFile polygon_row(const BuilderParams& p, double radius_m, RowShape
     }
     model::ElementRecord rec;
     rec.material = file.defaults;
-    for (const geom::Vec2& v : verts) {
-      const geom::LonLat ll = geom::lonlat_from_unit(to_sphere(v));
-      rec.vertices.push_back({geom::rad_to_deg(ll.lon_rad), geom::rad_to_deg(ll.lat_rad)});
-    }
+    for (const geom::Vec2& v : verts)
+      rec.vertices.push_back(lonlat_of_plane_point(enu, radius_m, v));
     file.records.push_back(std::move(rec));
   }
   model::validate_element_file(file);
@@ -130,6 +123,20 @@ constexpr std::array kBuilders = {
 
 std::span<const BuilderInfo> builders() noexcept {
   return kBuilders;
+}
+
+geom::Mat3 plane_frame(double lon_deg, double lat_deg) noexcept {
+  return geom::east_north_up(
+      geom::unit_from_lonlat({geom::deg_to_rad(lon_deg), geom::deg_to_rad(lat_deg)}));
+}
+
+model::LonLatDeg lonlat_of_plane_point(const geom::Mat3& frame, double radius_m,
+                                       const geom::Vec2& v) noexcept {
+  const geom::Vec3 u =
+      geom::Vec3(radius_m * frame.col(2) + v.x() * frame.col(0) + v.y() * frame.col(1))
+          .normalized();
+  const geom::LonLat ll = geom::lonlat_from_unit(u);
+  return {geom::rad_to_deg(ll.lon_rad), geom::rad_to_deg(ll.lat_rad)};
 }
 
 model::ElementFile build_elements(std::string_view name, const BuilderParams& params,

@@ -33,6 +33,16 @@ struct BuilderInfo {
 
 std::span<const BuilderInfo> builders() noexcept;
 
+/// The gnomonic plane of the point (lon_deg, lat_deg): its east, north and up unit vectors as
+/// columns (geom::east_north_up), x east and y north in the plane.
+geom::Mat3 plane_frame(double lon_deg, double lat_deg) noexcept;
+
+/// A point v (m, x east, y north) of the plane of `frame` (plane_frame) on a sphere of radius_m,
+/// as the lon/lat an element file holds: the builders' geometry, and the Python bindings' local
+/// vertices, so that the same plane points give bitwise the same elements.
+model::LonLatDeg lonlat_of_plane_point(const geom::Mat3& frame, double radius_m,
+                                       const geom::Vec2& v) noexcept;
+
 /// Build by name with parameters checked against the builder's list (unknown names and
 /// parameters are InputErrors naming the nearest valid one); missing parameters take defaults.
 model::ElementFile build_elements(std::string_view name, const BuilderParams& params,

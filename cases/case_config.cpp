@@ -636,8 +636,8 @@ std::string format_pair(const Vec2& v) {
 
 class Parser {
  public:
-  Parser(CaseConfig& c, const toml::table& root, std::string file)
-      : c_(c), root_(root), file_(std::move(file)) {}
+  Parser(CaseConfig& c, const toml::table& root, std::string file, bool program_elements)
+      : c_(c), root_(root), file_(std::move(file)), program_elements_(program_elements) {}
 
   void run() {
     const std::vector<std::string_view> top = top_level_tables();
@@ -650,6 +650,13 @@ class Parser {
     const std::string label = table_label(def.path);
     const toml::node* node = lookup(root_, def.path);
     Site site{file_, label, {}, 0};
+    if (program_elements_ && (def.path == "elements" || def.path.rfind("elements.", 0) == 0)) {
+      if (node != nullptr) {
+        tu::fail(tu::at(site, *node), "the elements of this case come from the program",
+                 "no [elements] table (give the elements' properties with the elements)");
+      }
+      return;
+    }
     if (def.special == Special::element_sets) {
       if (node != nullptr) read_sets(*node);
       return;
@@ -900,6 +907,7 @@ class Parser {
   CaseConfig& c_;
   const toml::table& root_;
   std::string file_;
+  bool program_elements_ = false;  ///< [elements] must be absent (parse_case_settings)
 };
 
 }  // namespace
@@ -1011,8 +1019,10 @@ std::vector<std::pair<std::string, std::string>> CaseConfig::effective_parameter
   return out;
 }
 
-CaseConfig parse_case_file(std::string_view text, std::string_view source_name,
-                           const std::filesystem::path& base_dir) {
+namespace {
+
+CaseConfig parse_case(std::string_view text, std::string_view source_name,
+                      const std::filesystem::path& base_dir, bool program_elements) {
   CaseConfig c;
   c.source = std::filesystem::path(source_name);
   c.base_dir = base_dir;
@@ -1027,8 +1037,20 @@ CaseConfig parse_case_file(std::string_view text, std::string_view source_name,
       << "; allowed: a complete TOML document (docs/case-format.md)";
     throw InputError(m.str());
   }
-  Parser(c, root, file).run();
+  Parser(c, root, file, program_elements).run();
   return c;
+}
+
+}  // namespace
+
+CaseConfig parse_case_file(std::string_view text, std::string_view source_name,
+                           const std::filesystem::path& base_dir) {
+  return parse_case(text, source_name, base_dir, false);
+}
+
+CaseConfig parse_case_settings(std::string_view text, std::string_view source_name,
+                               const std::filesystem::path& base_dir) {
+  return parse_case(text, source_name, base_dir, true);
 }
 
 CaseConfig read_case_file(const std::filesystem::path& path) {
@@ -1040,11 +1062,17 @@ CaseConfig read_case_file(const std::filesystem::path& path) {
   return parse_case_file(ss.str(), path.string(), path.parent_path());
 }
 
-model::WorldSpec make_world_spec(const CaseConfig& config) {
-  const std::string file =
-      config.source.empty() ? "case '" + config.name + "'" : config.source.string();
-  const double radius = config.params.planet.radius_m;
+namespace {
 
+std::string case_label(const CaseConfig& config) {
+  return config.source.empty() ? "case '" + config.name + "'" : config.source.string();
+}
+
+}  // namespace
+
+model::ElementFile build_case_elements(const CaseConfig& config) {
+  const std::string file = case_label(config);
+  const double radius = config.params.planet.radius_m;
   model::ElementFile records;
   try {
     switch (config.elements.source) {
@@ -1064,7 +1092,16 @@ model::WorldSpec make_world_spec(const CaseConfig& config) {
   } catch (const InputError& e) {
     throw InputError(file + ": [elements]: " + e.what());
   }
+  return records;
+}
 
+model::WorldSpec make_world_spec(const CaseConfig& config) {
+  return make_world_spec(config, build_case_elements(config));
+}
+
+model::WorldSpec make_world_spec(const CaseConfig& config, const model::ElementFile& records) {
+  const std::string file = case_label(config);
+  const double radius = config.params.planet.radius_m;
   model::WorldSpec spec;
   spec.elements = model::make_elements(records, radius);
   const int n = static_cast<int>(spec.elements.size());

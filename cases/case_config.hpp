@@ -19,6 +19,7 @@
 #include "cases/lattice.hpp"
 #include "contact/registry.hpp"
 #include "core/model/element.hpp"
+#include "core/model/element_file.hpp"
 #include "core/model/forcing_field.hpp"
 #include "core/model/params.hpp"
 #include "core/model/world.hpp"
@@ -144,6 +145,12 @@ std::span<const contact::VariantName<model::ContainmentPolicy>> containment_name
 /// Errors are qusi::InputError starting with source_name.
 CaseConfig parse_case_file(std::string_view text, std::string_view source_name,
                            const std::filesystem::path& base_dir);
+/// Parse the settings of a case whose elements come from the program (the Python bindings'
+/// Simulation.from_elements): case-file text as parse_case_file takes, every table but
+/// [elements], which must be absent (an InputError otherwise). The result's `elements` keep their
+/// defaults and mean nothing: build its world with make_world_spec(config, records).
+CaseConfig parse_case_settings(std::string_view text, std::string_view source_name,
+                               const std::filesystem::path& base_dir);
 /// Read and parse a case file; relative paths are resolved against its folder.
 CaseConfig read_case_file(const std::filesystem::path& path);
 
@@ -153,5 +160,13 @@ CaseConfig read_case_file(const std::filesystem::path& path);
 /// body rates, bond flags, parameters, forcing fields (gridded files loaded here) and the nominal
 /// step. Errors are qusi::InputError starting with the case file's name.
 model::WorldSpec make_world_spec(const CaseConfig& config);
+
+/// The element records of a case (its file, lattice or builder), before [[elements.set]].
+/// Errors are qusi::InputError starting with the case file's name.
+model::ElementFile build_case_elements(const CaseConfig& config);
+/// make_world_spec with the element records given: make_world_spec(config) is
+/// make_world_spec(config, build_case_elements(config)). The records' velocities, spins and bond
+/// flags are the elements' initial ones; config.elements.sets still apply to them.
+model::WorldSpec make_world_spec(const CaseConfig& config, const model::ElementFile& records);
 
 }  // namespace qusi::cases
