@@ -83,23 +83,6 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
-// An energy row's energies: at the stepper's synchronised state (Stepper::synchronise: Ω moved to
-// the time of q for the leapfrog-type steppers, the state itself for the others), and the total
-// of y as stepped. dt is the run's step (its half is the lag synchronise removes; a cut last step
-// leaves the lag as it was). The run goes on from y: the synchronised state is a copy.
-struct RowEnergies {
-  model::EnergySnapshot sync;
-  double total_raw_J = 0.0;
-};
-RowEnergies row_energies(model::WorldDynamics& dyn, const integrators::Stepper& stepper, double t,
-                         const model::Vector& y, double dt) {
-  const model::EnergySnapshot raw = dyn.energies(t, y);
-  if (!stepper.traits().staggered_velocity) return {raw, raw.total_J()};
-  model::Vector ys = y;
-  stepper.synchronise(dyn, ys, t, dt);
-  return {dyn.energies(t, ys), raw.total_J()};
-}
-
 // Saves frames and energy rows at their intervals; stops on SIGINT.
 class Recorder final : public integrators::StepObserver {
  public:
@@ -264,6 +247,27 @@ void check_summary(const cases::ChecksConfig& checks, RunSummary& s) {
 
 }  // namespace
 
+RowEnergies row_energies(model::WorldDynamics& dyn, const integrators::Stepper& stepper, double t,
+                         const model::Vector& y, double dt) {
+  const model::EnergySnapshot raw = dyn.energies(t, y);
+  if (!stepper.traits().staggered_velocity) return {raw, raw.total_J()};
+  model::Vector ys = y;
+  stepper.synchronise(dyn, ys, t, dt);
+  return {dyn.energies(t, ys), raw.total_J()};
+}
+
+void check_step_length(const std::string& source, double dt, const model::World& world,
+                       const integrators::Stepper& stepper, bool force_dt) {
+  const double limit = stiffness_dt_limit(world);
+  if (stepper.traits().adaptive || dt <= limit || force_dt) return;
+  std::ostringstream msg;
+  msg << source << ": time.dt_s = " << dt
+      << " s exceeds the stiffness limit 1/omega_max = " << limit
+      << " s (omega_max from the stiffest bond or contact; the text's scheme is unstable "
+         "above 2/omega_max); lower dt, or pass --force-dt (time.force_dt = true) to run anyway";
+  throw InputError(msg.str());
+}
+
 double stiffness_dt_limit(const model::World& world) {
   const double w2 = world.max_stiffness_rate2();
   return w2 > 0.0 ? 1.0 / std::sqrt(w2) : std::numeric_limits<double>::infinity();
@@ -293,15 +297,8 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
   summary.dt_limit_s = stiffness_dt_limit(world);
   // An adaptive stepper's dt is only a cap on steps it chooses itself (the live check below
   // exempts it too), and dt = t_end, no cap at all, is how its tolerance alone sets the step.
-  if (!stepper->traits().adaptive && dt > summary.dt_limit_s &&
-      !(options.force_dt || config.time.force_dt)) {
-    std::ostringstream msg;
-    msg << config.source.string() << ": time.dt_s = " << dt
-        << " s exceeds the stiffness limit 1/omega_max = " << summary.dt_limit_s
-        << " s (omega_max from the stiffest bond or contact; the text's scheme is unstable "
-           "above 2/omega_max); lower dt, or pass --force-dt (time.force_dt = true) to run anyway";
-    throw InputError(msg.str());
-  }
+  check_step_length(config.source.string(), dt, world, *stepper,
+                    options.force_dt || config.time.force_dt);
   model::WorldDynamics dyn(world);
   model::Vector y = world.initial_state();
   double t0 = 0.0;

@@ -12,6 +12,7 @@
 
 #include "cases/case_config.hpp"
 #include "core/model/world_dynamics.hpp"
+#include "integrators/stepper.hpp"
 
 namespace qusi::app {
 
@@ -80,6 +81,25 @@ double largest_budget_term_J(const RunSummary& s);
 /// The dt limit used by the check: 1/ω_max, half the stability limit 2/ω_max of the text's
 /// (symplectic-Euler) scheme, where ω_max² is the largest k/m of any bond or candidate contact.
 double stiffness_dt_limit(const model::World& world);
+
+/// Refuse (qusi::InputError) a fixed step dt above stiffness_dt_limit(world) unless force_dt:
+/// the check `qusi run` makes before it writes anything. An adaptive stepper's dt is only a cap
+/// on the steps it chooses itself, so it is exempt. `source` names the case in the message.
+void check_step_length(const std::string& source, double dt, const model::World& world,
+                       const integrators::Stepper& stepper, bool force_dt);
+
+/// An energy row's energies (docs/output-format.md "Synchronised energy rows"): at the stepper's
+/// synchronised state (Stepper::synchronise: Ω moved to the time of q for the leapfrog-type
+/// steppers, the state itself for the others), and the total of y as stepped. dt is the run's
+/// step (its half is the lag synchronise removes; a cut last step leaves the lag as it was). y
+/// is not changed: the synchronised state is a copy. What `qusi run` writes in every energy row,
+/// and what the Python bindings' Simulation.energy() returns.
+struct RowEnergies {
+  model::EnergySnapshot sync;
+  double total_raw_J = 0.0;
+};
+RowEnergies row_energies(model::WorldDynamics& dyn, const integrators::Stepper& stepper, double t,
+                         const model::Vector& y, double dt);
 
 /// Run a case. Bad input (including a dt above the limit without force_dt) throws InputError
 /// before any file is written; a fault during the run (NaN, an element off the sphere,
