@@ -16,6 +16,33 @@ option(QUSI_BUILD_BENCH "Build the benchmarks" ON)
 # cases) and the harnesses of tests/fuzz, so the other dependencies are not needed.
 option(QUSI_BUILD_FUZZ "Build only the input readers and their libFuzzer harnesses" OFF)
 
+# The Python bindings qusi._core (python/, docs/python-bindings.md): on by default with GCC, and
+# built where pybind11 and Python 3's development files are found. Off in the sanitizer and fuzz
+# presets (an ASan-built module cannot be loaded into an uninstrumented interpreter). The
+# libraries the module links are then compiled as position-independent code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT QUSI_BUILD_FUZZ)
+  set(qusi_python_default ON)
+else()
+  set(qusi_python_default OFF)
+endif()
+option(QUSI_PYTHON "Build the Python bindings (pybind11) and register the Python tests"
+       ${qusi_python_default})
+if(QUSI_PYTHON AND NOT QUSI_BUILD_FUZZ)
+  # Debian's interpreter, which has Debian's numpy, h5py, pytest (shared/PACKAGES.md: the
+  # python3 first on PATH may be another one); -DPython3_EXECUTABLE=... picks another.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python 3 for the bindings and tests")
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    find_package(pybind11 2.10 CONFIG)
+  endif()
+  if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+    message(STATUS "QuSI Python bindings: off (pybind11 or Python 3 development files not found)")
+    set(QUSI_PYTHON OFF)
+  endif()
+endif()
+
 include(cmake/QusiWarnings.cmake)
 include(cmake/QusiVersion.cmake)
 
@@ -63,6 +90,11 @@ if(QUSI_BUILD_TESTS)
   find_package(rapidcheck REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+
+# After enable_testing(): python/ registers the Python tests.
+if(QUSI_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(QUSI_BUILD_BENCH)

@@ -17,4 +17,10 @@ function(qusi_library name)
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   qusi_target_warnings(${name})
+  # Linked into the Python module (a shared object) too; no semantic interposition keeps the
+  # code the compiler makes as it is for the program (inlining within a library unchanged).
+  if(QUSI_PYTHON)
+    set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    target_compile_options(${name} PRIVATE -fno-semantic-interposition)
+  endif()
 endfunction()
