@@ -228,28 +228,31 @@ Enum enum_named(std::span<const contact::VariantName<Enum>> table, const std::st
 // the run and is rethrown once the driver has returned (never through the C++ loop).
 class PyObserver final : public integrators::StepObserver {
  public:
-  PyObserver(std::int64_t& steps, double& t, py::object self, py::object callback,
-             std::int64_t every, std::int64_t max_steps)
+  PyObserver(std::int64_t& steps, double& t, Vector& last_good, py::object self,
+             py::object callback, std::int64_t every, std::int64_t max_steps)
       : steps_(steps),
         t_(t),
+        last_good_(last_good),
         self_(std::move(self)),
         callback_(std::move(callback)),
         every_(every),
         max_steps_(max_steps) {}
 
-  bool on_step(std::int64_t step, double t, const Vector& /*y*/,
+  bool on_step(std::int64_t step, double t, const Vector& y,
                const model::StepReport& /*report*/) override {
     steps_ = step;
     t_ = t;
     ++taken_;
+    bool go_on = max_steps_ <= 0 || taken_ < max_steps_;
     try {
       if (PyErr_CheckSignals() != 0) throw py::error_already_set();
       if (!callback_.is_none() && step % every_ == 0) callback_(self_);
     } catch (py::error_already_set& e) {
       error_ = std::move(e);
-      return false;
+      go_on = false;
     }
-    return max_steps_ <= 0 || taken_ < max_steps_;
+    last_good_ = y;  // as the callback left it (y is the simulation's state)
+    return go_on;
   }
   void rethrow() {
     if (error_) throw *error_;
@@ -258,6 +261,7 @@ class PyObserver final : public integrators::StepObserver {
  private:
   std::int64_t& steps_;
   double& t_;
+  Vector& last_good_;
   py::object self_, callback_;
   std::int64_t every_, max_steps_, taken_ = 0;
   std::optional<py::error_already_set> error_;
@@ -308,10 +312,18 @@ class Simulation {
       bool& flag;
       ~Unset() { flag = false; }
     } unset{running_};
-    PyObserver obs(steps_, t_, std::move(self), std::move(callback), every, max_steps);
+    Vector last_good = y_;
+    PyObserver obs(steps_, t_, last_good, std::move(self), std::move(callback), every, max_steps);
     // The runner's loop (origin 0, step numbers from steps_), so the times are its times.
-    const integrators::RunResult r =
-        integrators::integrate(*stepper_, *dyn_, y_, t_, t_end, dt_, &obs, steps_, 0.0);
+    integrators::RunResult r;
+    try {
+      r = integrators::integrate(*stepper_, *dyn_, y_, t_, t_end, dt_, &obs, steps_, 0.0);
+    } catch (const RunFault&) {
+      // A fault found in after_step (containment) leaves y at the failed step: back to the
+      // last accepted one (the contacts may keep that step's discrete updates).
+      y_ = std::move(last_good);
+      throw;
+    }
     steps_ = r.steps;
     t_ = r.t_s;
     obs.rethrow();

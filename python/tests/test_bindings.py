@@ -342,3 +342,27 @@ def test_lonlat_vertices_and_motion():
     sim2 = _core.Simulation.from_elements(sq, motion=[None, "fixed"], params=dict(CASE_PARAMS))
     assert list(sim2.free_elements) == [0]
     assert sim2.params["time.dt_s"] == "0.25"
+
+
+def test_run_fault_is_a_runtime_error_and_keeps_the_last_good_state():
+    """An ice square moved (by the q setter) inside a coast square: the next step finds the
+    containment and raises qusi::RunFault as _core.RunFault, a RuntimeError, with its message."""
+    big = np.array([[-0.05, 79.95], [0.05, 79.95], [0.05, 80.05], [-0.05, 80.05]])
+    small = np.array([[0.2, 79.99], [0.21, 79.99], [0.21, 80.01], [0.2, 80.01]])
+    sim = _core.Simulation.from_elements([small, big], kind=["ice", "coast"], force_dt=True,
+                                         params={"time.dt_s": 0.01, "time.t_end_s": 1.0})
+    assert list(sim.free_elements) == [0]
+    # Turn the small square about the polar axis onto the big one (p = local -> global, so a
+    # global rotation r acts as r p).
+    a = math.radians(-0.205) / 2
+    x2, y2, z2, w2 = sim.q[0]
+    x1, y1, z1, w1 = 0.0, 0.0, math.sin(a), math.cos(a)
+    q = np.array([[w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2, w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                   w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2, w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2]])
+    sim.q = q / np.linalg.norm(q)
+    assert abs(sim.lonlat_deg[0, 0]) < 1e-3
+    before = sim.q
+    with pytest.raises(_core.RunFault, match="entirely inside the other") as err:
+        sim.step()
+    assert isinstance(err.value, RuntimeError)
+    assert sim.steps == 0 and np.array_equal(sim.q, before)
