@@ -36,6 +36,102 @@ try:
 except ImportError:  # the report still works without them
     qusi = None
 
+# The report's figure style, shared by every plot: print quality (DPI for every savefig), no text
+# below 9 pt (ticks and legends included), and colours that stay apart for colour-blind readers:
+# Okabe & Ito's eight without yellow (too pale on white) and black (kept for reference lines),
+# then dark tones of Tol's muted set; no pastel (tab20's light half). Beyond PALETTE's length a
+# stepper is told apart by its marker (stepper_colours).
+DPI = 150
+MIN_FONT_PT = 9
+PALETTE = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#661100",
+           "#882255", "#44AA99", "#999933", "#332288", "#AA4499"]
+LINESTYLES = ["-", "--", "-.", ":"]
+STYLE = {
+    "figure.dpi": DPI, "savefig.dpi": DPI,
+    "font.size": 10, "axes.titlesize": 10, "axes.labelsize": 10, "figure.titlesize": 11,
+    "xtick.labelsize": MIN_FONT_PT, "ytick.labelsize": MIN_FONT_PT,
+    "legend.fontsize": MIN_FONT_PT, "legend.title_fontsize": MIN_FONT_PT,
+    "axes.prop_cycle": matplotlib.cycler(color=PALETTE),
+    "axes.formatter.useoffset": False, "axes.formatter.limits": (-99, 99),
+    "lines.linewidth": 1.5, "grid.alpha": 0.3,
+}
+matplotlib.rcParams.update(STYLE)
+
+SI_PREFIXES = {-15: "f", -12: "p", -9: "n", -6: "µ", -3: "m", 0: "", 3: "k", 6: "M", 9: "G",
+               12: "T", 15: "P", 18: "E"}
+SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def si_prefix(magnitude):
+    """(exponent, prefix) of the SI prefix for values up to |magnitude|: the largest power of
+    1000 not above it, so that the tick labels read 1 .. 999 (3.2e9 J -> (9, "G"), 0.004 ->
+    (-3, "m"), 0 -> (0, ""))."""
+    if not np.isfinite(magnitude) or magnitude <= 0:
+        return 0, ""
+    e = int(np.floor(np.log10(magnitude) / 3 + 1e-9)) * 3
+    e = min(max(e, min(SI_PREFIXES)), max(SI_PREFIXES))
+    return e, SI_PREFIXES[e]
+
+
+def si_units(ax, axis, quantity, unit):
+    """Declare what an axis shows, in base SI units ("energy", "J"; unit "" for a pure number):
+    finish_figure picks the prefix from the final limits and writes "energy (GJ)"."""
+    getattr(ax, f"{axis}axis")._qusi_si = (quantity, unit)
+
+
+class ScaledFormatter(matplotlib.ticker.Formatter):
+    """Tick labels of value / 10^e, plain decimals (no offset, no exponent): the 10^e lives in the
+    axis label as an SI prefix."""
+
+    def __init__(self, exponent):
+        self.scale = 10.0 ** exponent
+
+    def __call__(self, x, pos=None):
+        v = x / self.scale
+        text = f"{v:.6g}"
+        return "0" if text in ("-0", "0") else text.replace("-", "−")
+
+
+def finish_figure(fig):
+    """Apply the report's axis rules to every axis of a figure before it is saved: each linear
+    axis gets plain tick labels with no offset or exponent text; an axis declared with si_units
+    gets its SI prefix (or, for a pure number, a power of 1000) in its label, chosen from the
+    largest |limit|. Log axes keep their decade labels (they have no offset text)."""
+    for ax in fig.axes:
+        for name in ("x", "y"):
+            axis = getattr(ax, f"{name}axis")
+            if axis.get_scale() != "linear" or not axis.get_visible():
+                continue
+            lo, hi = (ax.get_xlim() if name == "x" else ax.get_ylim())
+            quantity, unit = getattr(axis, "_qusi_si", (None, None))
+            if quantity is None:
+                axis.set_major_formatter(ScaledFormatter(0))
+                continue
+            e, prefix = si_prefix(max(abs(lo), abs(hi)))
+            power = f"10{str(e).translate(SUPERSCRIPT)}"
+            if not e:
+                label = f"{quantity} ({unit})" if unit else quantity
+            elif unit and unit[-1] in "²³":  # km² would be 1e6 m²: a power of ten instead
+                label = f"{quantity} ({power} {unit})"
+            elif unit:
+                label = f"{quantity} ({prefix}{unit})"
+            else:
+                label = f"{quantity} ({power})"
+            axis.set_major_formatter(ScaledFormatter(e))
+            axis.set_label_text(label)
+
+
+def save_figure(fig, path, tight=False):
+    """finish_figure, then save at DPI (tight: with the legends outside the axes, save_tight)."""
+    finish_figure(fig)
+    if tight:
+        save_tight(fig, path)
+    else:
+        fig.savefig(path, dpi=DPI)
+        plt.close(fig)
+    return path
+
+
 GLOBAL = ["t_s", "kinetic_J", "bond_J", "collision_J", "total_J", "prescribed_work_J",
           "friction_loss_J", "viscous_loss_J", "damage_loss_J", "residual_J"]
 
@@ -57,6 +153,11 @@ def pairs_of(series):
 def shown(values, scale):
     """A secondary component worth a line: above 1e-3 of the main one (rounding noise is not)."""
     return np.nanmax(np.abs(np.nan_to_num(values))) > 1e-3 * max(scale, 1e-300)
+
+
+def has_channel(series, name):
+    """A budget channel the case has: its column exists and is nonzero somewhere."""
+    return name in series and bool(np.any(np.nan_to_num(series[name]) != 0))
 
 
 def width(k):
@@ -96,9 +197,8 @@ def plot_case(case, out_dir, run_dir):
     t = s["t_s"]
     pairs = pairs_of(s)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    fig, axes = plt.subplots(2, 3, figsize=(15, 8.2))
-    fig.suptitle(f"{case['name']} ({case['section']}): {case.get('description', '')}",
-                 fontsize=11)
+    fig, axes = plt.subplots(2, 3, figsize=(16, 9.6))
+    fig.suptitle(f"{case['name']} ({case['section']}): {case.get('description', '')}")
     events = [e["t_s"] for e in case.get("events", [])]
     twin_label = case.get("twin_label", "twin")
     main_label = "" if twin is None else " (element-centric)"
@@ -110,14 +210,15 @@ def plot_case(case, out_dir, run_dir):
         c = colours[k % len(colours)]
         sn = masked(s, p, "sigma_n_Pa")
         if shown(sn, stress_scale):
-            ax.plot(t, sn / 1e6, color=c, lw=width(k), label=f"σ_n {p}{main_label}")
+            ax.plot(t, sn, color=c, lw=width(k), label=f"σ_n {p}{main_label}")
         ss = masked(s, p, "sigma_s_Pa")
         if shown(ss, stress_scale):
-            ax.plot(t, ss / 1e6, color=c, ls=":", lw=width(k), label=f"σ_s {p}")
+            ax.plot(t, ss, color=c, ls=":", lw=width(k), label=f"σ_s {p}")
         if twin is not None:
-            ax.plot(twin["t_s"], masked(twin, p, "sigma_n_Pa") / 1e6, color=c, ls="--", lw=1,
+            ax.plot(twin["t_s"], masked(twin, p, "sigma_n_Pa"), color=c, ls="--", lw=1,
                     label=f"σ_n {p} ({twin_label})")
-    ax.set(title="stress (compressive positive)", xlabel="t (s)", ylabel="MPa")
+    ax.set(title="stress (compressive positive)", xlabel="t (s)")
+    si_units(ax, "y", "stress", "Pa")
 
     ax = axes[0, 1]
     # Against strain, or against the relative rotation when the centroids do not move.
@@ -129,17 +230,17 @@ def plot_case(case, out_dir, run_dir):
         xs = s[f"{p}.rotation_rad"] if by_rotation else s[f"{p}.strain_s"]
         sn = masked(s, p, "sigma_n_Pa")
         if shown(sn, stress_scale):
-            ax.plot(xn, sn / 1e6, color=c, lw=width(k), label=f"σ_n {p}")
+            ax.plot(xn, sn, color=c, lw=width(k), label=f"σ_n {p}")
         ss = masked(s, p, "sigma_s_Pa")
         if shown(ss, stress_scale):
-            ax.plot(xs, ss / 1e6, color=c, ls=":", lw=width(k), label=f"σ_s {p}")
+            ax.plot(xs, ss, color=c, ls=":", lw=width(k), label=f"σ_s {p}")
     if by_rotation:
-        ax.set(title="stress vs rotation of J relative to I", xlabel="rotation (rad)",
-               ylabel="MPa")
+        ax.set(title="stress vs rotation of J relative to I")
+        si_units(ax, "x", "rotation", "rad")
     else:
-        ax.set(title="stress vs strain (ε = displacement / (d_i + d_j))",
-               xlabel="strain", ylabel="MPa")
-    ax.ticklabel_format(axis="x", style="sci", scilimits=(-2, 3))
+        ax.set(title="stress vs strain (ε = displacement / (d_i + d_j))")
+        si_units(ax, "x", "strain", "")
+    si_units(ax, "y", "stress", "Pa")
 
     ax = axes[0, 2]
     for name, label, lw in [("total_J", "total (kinetic + bond + collision)", 3.0),
@@ -155,10 +256,11 @@ def plot_case(case, out_dir, run_dir):
             rel = (s["bond_J"][:n] - twin["bond_J"][:n]) / twin["bond_J"][:n]
         axd = ax.twinx()
         axd.plot(t[:n], rel, color="purple", lw=1)
-        axd.set_ylabel(f"(W_b − W_b {twin_label}) / W_b {twin_label}", color="purple",
-                       fontsize=8)
+        si_units(axd, "y", f"(W_b − W_b {twin_label}) / W_b {twin_label}", "")
+        axd.yaxis.label.set_color("purple")
         axd.tick_params(axis="y", colors="purple")
-    ax.set(title="energy", xlabel="t (s)", ylabel="J")
+    ax.set(title="energy", xlabel="t (s)")
+    si_units(ax, "y", "energy", "J")
 
     ax = axes[1, 0]
     for k, p in enumerate(pairs):
@@ -182,39 +284,59 @@ def plot_case(case, out_dir, run_dir):
     force_scale = stress_scale * float(np.median(ratios)) if ratios else 0.0
     fmax = max(np.nanmax(np.abs(np.nan_to_num(masked(s, p, "normal_force_N")))) for p in pairs)
     if 0 < fmax < 1e-3 * force_scale:
-        ax.set_ylim(-force_scale / 1e6, force_scale / 1e6)
+        ax.set_ylim(-force_scale, force_scale)
         ax.text(0.5, 0.9, "normal force ≈ 0 (rounding level)", transform=ax.transAxes,
-                ha="center", fontsize=8)
+                ha="center", fontsize=MIN_FONT_PT)
     area_ax = None
     for k, p in enumerate(pairs):
         c = colours[k % len(colours)]
         f = masked(s, p, "normal_force_N")
         if np.any(np.isfinite(f)):
-            ax.plot(t, f / 1e6, color=c, lw=width(k), label=f"F {p}")
+            ax.plot(t, f, color=c, lw=width(k), label=f"F {p}")
         ao = masked(s, p, "A_o_m2")
         if np.nanmax(np.nan_to_num(ao)) > 0:
             if area_ax is None:
                 area_ax = ax.twinx()
-                area_ax.set_ylabel("overlap A_i, offset A_o (m²)")
+                si_units(area_ax, "y", "overlap A_i, offset A_o", "m²")
             area_ax.plot(t, masked(s, p, "A_i_m2"), color=c, lw=0.8, alpha=0.6,
                          label=f"A_i {p}")
             area_ax.plot(t, ao, color=c, lw=0.8, ls="--", alpha=0.6, label=f"A_o {p}")
     if area_ax is not None:
-        area_ax.legend(fontsize=7, loc="lower right")
-    ax.set(title="contact normal force (bond F⊥ or collision |F|)", xlabel="t (s)", ylabel="MN")
+        area_ax.legend(loc="lower right")
+    ax.set(title="contact normal force (bond F⊥ or collision |F|)", xlabel="t (s)")
+    si_units(ax, "y", "force", "N")
 
     ax = axes[1, 2]
+    # Only the channels the case has (nonzero somewhere): a case without prescribed elements
+    # or without friction gets no flat zero line claiming otherwise.
     stored = s["total_J"] - s["total_J"][0]
-    losses = s["friction_loss_J"] + s["viscous_loss_J"] + s["damage_loss_J"]
-    ax.plot(t, s["prescribed_work_J"], color="C0", lw=3.0, label="work by prescribed elements")
+    channels = [(c, label) for c, label in [("friction_loss_J", "friction loss"),
+                                            ("viscous_loss_J", "viscous loss"),
+                                            ("damage_loss_J", "damage loss")]
+                if has_channel(s, c)]
+    losses = sum((s[c] for c, _ in channels), np.zeros_like(t))
+    work = s["prescribed_work_J"]
+    if has_channel(s, "prescribed_work_J"):
+        ax.plot(t, work, color="C0", lw=3.0, label="work by prescribed elements")
+    # Inputs the series has no column for (a sea-surface slope, drag): what closes the budget.
+    other = stored + losses - s["residual_J"] - work
+    if shown(other, np.max(np.abs(stored)) + np.max(np.abs(losses))):
+        ax.plot(t, other, color="C5", lw=2.0,
+                label="other inputs (Δ stored + losses − residual"
+                      + (" − prescribed)" if has_channel(s, "prescribed_work_J") else ")"))
     ax.plot(t, stored, color="C1", label="Δ(kinetic + bond + collision)")
-    ax.plot(t, losses, color="C2", label="losses (friction, viscous, damage)")
-    ax.plot(t, stored + losses, color="k", ls="--", lw=1, label="Δ stored + losses")
-    ax.set(title="energy budget", xlabel="t (s)", ylabel="J")
+    for k, (c, label) in enumerate(channels):
+        ax.plot(t, s[c], color=f"C{2 + k}", lw=1.3, label=label)
+    if channels:
+        ax.plot(t, stored + losses, color="k", ls="--", lw=1,
+                label="Δ stored + " + ("losses" if len(channels) > 1 else channels[0][1]))
+    ax.set(title="energy budget", xlabel="t (s)")
+    si_units(ax, "y", "energy", "J")
     ax3 = ax.twinx()
-    ax3.plot(t, s["residual_J"], color="red", lw=0.8, label="residual")
-    ax3.set_ylabel("residual (J)", color="red")
-    ax3.tick_params(axis="y", colors="red")
+    ax3.plot(t, s["residual_J"], color="C7", lw=0.8, label="residual")
+    si_units(ax3, "y", "residual", "J")
+    ax3.yaxis.label.set_color("C7")
+    ax3.tick_params(axis="y", colors="C7")
 
     for row in axes:
         for a in row:
@@ -222,24 +344,23 @@ def plot_case(case, out_dir, run_dir):
                 for te in events:
                     a.axvline(te, color="k", lw=0.5, alpha=0.4)
             if a.get_legend_handles_labels()[0]:
-                a.legend(fontsize=7, loc="best")
+                a.legend(loc="best")
             a.grid(alpha=0.3)
+    finish_figure(fig)  # the SI labels first, so that tight_layout sees their final width
     fig.tight_layout()
-    path = os.path.join(out_dir, f"{case['name']}.png")
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
-    return path
+    return save_figure(fig, os.path.join(out_dir, f"{case['name']}.png"))
 
 
 MARKERS = "osD^v<>pPXh*"
+PANEL_ROWS = 6  # lines per convergence panel before a declared order moves to the next panel
 
 
-def save_tight(fig, path, dpi):
+def save_tight(fig, path):
     """Save with the legends that sit outside the axes (kept out of tight_layout, so the axes
     keep their size) inside the saved image."""
     legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend()]
     legends += [t for t in [getattr(fig, "_suptitle", None)] if t is not None]
-    fig.savefig(path, dpi=dpi, bbox_inches="tight", bbox_extra_artists=legends)
+    fig.savefig(path, dpi=DPI, bbox_inches="tight", bbox_extra_artists=legends)
     plt.close(fig)
 
 
@@ -292,11 +413,9 @@ def verdict(r):
 
 def stepper_colours(names):
     """One colour and marker per stepper, the same in every panel of a figure (sorted names;
-    tab10 for up to ten steppers, tab20 beyond)."""
+    PALETTE's colours, repeating beyond its length with a different marker)."""
     names = sorted(set(names))
-    n_col = 10 if len(names) <= 10 else 20
-    cmap = plt.get_cmap(f"tab{n_col}")
-    return ({n: cmap(k % n_col) for k, n in enumerate(names)},
+    return ({n: PALETTE[k % len(PALETTE)] for k, n in enumerate(names)},
             {n: MARKERS[k % len(MARKERS)] for k, n in enumerate(names)})
 
 
@@ -343,11 +462,15 @@ def plot_convergence(rows, out_dir):
                              if r["integrator"].startswith("arkode-erk:"))
     colour.update(tables[0])
     marker.update(tables[1])
+    by_units = {}
+    for r in rows:
+        by_units.setdefault(r["case"], set()).add(r["error_unit"])
     plots = []
 
-    def panel(ax, rs, adaptive, short):
+    def panel(ax, rs, adaptive, short, orders):
         floors_drawn = set()
         failed = 0
+        anchors = {}  # declared order -> (x, error) of each row's finest fitted level
         for r in sorted(rs, key=lambda r: r["integrator"]):
             name = r["integrator"]
             label_name = name.split(":", 1)[1].replace("ARKODE_", "") if short else name
@@ -362,12 +485,18 @@ def plot_convergence(rows, out_dir):
             bad = not r["pass"]
             failed += bad
             ls = ":" if not r.get("tested", True) else "-"
-            lw = 2.2 if bad else 1.0
-            ax.plot(x[ok], errs[ok], ls=ls, lw=lw, color=c, marker=m, ms=5, mfc="none", mec=c,
+            lw = 2.6 if bad else 1.5
+            ax.plot(x[ok], errs[ok], ls=ls, lw=lw, color=c, marker=m, ms=6, mfc="none", mec=c,
                     label=conv_label(r, label_name), zorder=4 if bad else 2)
             sel = ok & fit
             if sel.any():
-                ax.plot(x[sel], errs[sel], ls="none", marker=m, ms=5, mfc=c, mec=c)
+                ax.plot(x[sel], errs[sel], ls="none", marker=m, ms=6, mfc=c, mec=c)
+                # The slope the row is held to: its expected order against dt, 1 against rtol
+                # (the tolerance rows' band is around 1).
+                p = 1 if adaptive else r.get("expected_order")
+                if r["kind"] != "exact" and p:
+                    j = np.flatnonzero(sel)[np.argmin(x[sel])]
+                    anchors.setdefault(p, []).append((x[sel], errs[j] / x[j] ** p))
             fl = finite(r.get("floors", []))
             if len(fl) == len(x):
                 good = np.isfinite(fl) & (fl > 0) & np.isfinite(x)
@@ -375,6 +504,15 @@ def plot_convergence(rows, out_dir):
                 if good.sum() and key not in floors_drawn:
                     floors_drawn.add(key)
                     ax.plot(x[good], fl[good], ls="--", lw=0.8, color="0.55", zorder=0)
+        # The expected order (the declared one, or what the case limits it to) as a black
+        # reference slope, a factor 3 below the rows of that order (through the median of their
+        # finest fitted levels), over their fitted range.
+        for k, (p, pts) in enumerate(sorted(anchors.items())):
+            xs = np.concatenate([a for a, _ in pts])
+            xr = np.array([xs.min(), xs.max()])
+            ax.plot(xr, np.median([c for _, c in pts]) / 3 * xr ** p, color="k",
+                    ls=LINESTYLES[(k + 1) % len(LINESTYLES)], lw=1.2, zorder=3,
+                    label=f"slope {p:g} (expected{' against rtol' if adaptive else ' order'})")
         log_log(ax)
         ax.grid(alpha=0.3, which="both")
         ax.set_xlabel("rtol (no step cap)" if adaptive else "dt (s)")
@@ -382,26 +520,45 @@ def plot_convergence(rows, out_dir):
         ax.set_ylabel(f"error ({unit})")
         what = ("adaptive steppers: error vs rtol" if adaptive else
                 "ERK tables (arkode-erk)" if short else "fixed-step steppers")
-        ax.set_title(what + (f" — {failed} FAIL" if failed else ""), fontsize=9,
+        what += "" if adaptive or not orders else (
+            f", expected order {'/'.join(f'{o:g}' for o in orders)}")
+        ax.set_title(what + (f" — {failed} FAIL" if failed else ""),
                      color="red" if failed else "black")
-        # Below the axes, outside the layout: save_tight makes room for it.
-        ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=1,
-                  frameon=False).set_in_layout(False)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=1, frameon=False)
 
-    for case in sorted(by_case):
-        rs = by_case[case]
-        groups = [(g, a, s) for g, a, s in [
-            ([r for r in rs if not r["adaptive"] and not r["integrator"].startswith("arkode-erk:")],
-             False, False),
-            ([r for r in rs if r["adaptive"]], True, False),
-            ([r for r in rs if not r["adaptive"] and r["integrator"].startswith("arkode-erk:")],
-             False, True)] if g]
-        units = sorted({r["error_unit"] for r in rs})
-        widths = [0.8 if a else 1.0 for _, a, _ in groups]
-        fig, axes = plt.subplots(1, len(groups), figsize=(6.2 * sum(widths), 5.0),
-                                 squeeze=False, gridspec_kw={"width_ratios": widths})
-        for ax, (g, a, s) in zip(axes[0], groups):
-            panel(ax, g, a, s)
+    def by_order(rs):
+        """Rows split into panels of at most PANEL_ROWS lines, whole declared orders together
+        (an order with more rows keeps its own panel): [(rows, orders)]."""
+        out = []
+        for p in sorted({r["expected_order"] for r in rs}):
+            of_p = [r for r in rs if r["expected_order"] == p]
+            if out and len(out[-1][0]) + len(of_p) <= PANEL_ROWS:
+                out[-1][0].extend(of_p)
+                out[-1][1].append(p)
+            else:
+                out.append((of_p, [p]))
+        return out
+
+    # One figure per (case, error unit): every axis has one error quantity.
+    for case, unit in sorted({(r["case"], r["error_unit"]) for r in rows}):
+        rs = [r for r in by_case[case] if r["error_unit"] == unit]
+        erk = [r for r in rs if not r["adaptive"] and r["integrator"].startswith("arkode-erk:")]
+        fixed = [r for r in rs if not r["adaptive"] and r not in erk]
+        adaptive = [r for r in rs if r["adaptive"]]
+        groups = ([(g, False, False, o) for g, o in by_order(fixed)]
+                  + ([(adaptive, True, False, [])] if adaptive else [])
+                  + [(g, False, True, o) for g, o in by_order(erk)])
+        units = [unit]
+        cols = min(3, len(groups))
+        nrow = (len(groups) + cols - 1) // cols
+        legend_in = 0.25 * max(min(PANEL_ROWS, len(g)) + 1 for g, _, _, _ in groups)
+        fig = plt.figure(figsize=(5.6 * cols, (3.9 + legend_in) * nrow + 1.1),
+                         layout="constrained")
+        axes = fig.subplots(nrow, cols, squeeze=False, sharey=True)
+        for k, (g, a, s, o) in enumerate(groups):
+            panel(axes.flat[k], g, a, s, o)
+        for ax in axes.flat[len(groups):]:
+            ax.remove()
         ref = sorted({r.get("reference", "") for r in rs} - {""})
         kinds = sorted({r["kind"] for r in rs})
         fails = sum(1 for r in rs if not r["pass"])
@@ -410,15 +567,15 @@ def plot_convergence(rows, out_dir):
                 f"tested; error in {', '.join(units)} against the "
                 f"{' / '.join(ref) or 'reference'} solution")
         key = ("filled markers: the levels the slope was fitted over; hollow: the others; grey "
-               "dashed: the round-off floor per level; dotted line: a row not tested; thick "
-               "line: a failing row")
-        chars = int(15 * 6.2 * sum(widths))  # about 15 characters per inch at this size
+               "dashed: the round-off floor per level; black: the expected order's slope; "
+               "dotted line: a row not tested; thick line: a failing row")
+        chars = int(13 * 5.6 * cols)  # about 13 characters per inch at 10 pt
         fig.suptitle("\n".join(textwrap.wrap(head, chars) + textwrap.wrap(key, chars)),
-                     fontsize=9, color="red" if fails else "black")
-        path = os.path.join(out_dir, f"convergence-{case}.png")
-        fig.tight_layout(rect=(0, 0, 1, 0.93))
-        save_tight(fig, path, 80)
-        plots.append((case, path))
+                     color="red" if fails else "black")
+        name = case if len(by_units[case]) == 1 else f"{case}-{unit.replace('/', '_')}"
+        path = os.path.join(out_dir, f"convergence-{name}.png")
+        save_figure(fig, path)
+        plots.append((name, path))
     return plots
 
 
@@ -435,10 +592,29 @@ def plot_work_precision(entries, out_dir):
     if not by_case:
         return []
     colour, marker = stepper_colours(e["integrator"] for e in entries)
+    none = ("" if any("rtol" in p for e in entries for p in e["points"])
+            else " (this audit ran no adaptive stepper)")
     cases = sorted(by_case)
-    cols = min(4, len(cases))
+    # At most PAGE_PANELS cases a figure, so that each panel stays legible at print size.
+    pages = [cases[k:k + PAGE_PANELS] for k in range(0, len(cases), PAGE_PANELS)]
+    plots = []
+    for page, chunk in enumerate(pages, 1):
+        name = "work-precision" + (f"-{page}" if len(pages) > 1 else "")
+        title = "work–precision" + (f" ({page}/{len(pages)})" if len(pages) > 1 else "")
+        plots.append((title, work_precision_page(by_case, chunk, colour, marker, none,
+                                                 os.path.join(out_dir, f"{name}.png"))))
+    return plots
+
+
+PAGE_PANELS = 6  # panels (cases) per work-precision or energy-level figure: 2 rows of 3
+
+
+def work_precision_page(by_case, cases, colour, marker, none, path):
+    """One work–precision figure over the given cases (plot_work_precision)."""
+    cols = min(3, len(cases))
     nrows = (len(cases) + cols - 1) // cols
-    fig, axes = plt.subplots(nrows, cols, figsize=(4.6 * cols, 3.6 * nrows + 0.8), squeeze=False)
+    fig, axes = plt.subplots(nrows, cols, figsize=(5.4 * cols, 4.3 * nrows + 1.2), squeeze=False,
+                             layout="constrained")
     for k, case in enumerate(cases):
         ax = axes[k // cols][k % cols]
         for e in sorted(by_case[case], key=lambda e: e["integrator"]):
@@ -455,26 +631,23 @@ def plot_work_precision(entries, out_dir):
             for j in (idx[0], idx[-1]):
                 p = pts[j]
                 text = f"rtol {p['rtol']:g}" if "rtol" in p else f"dt {p.get('dt_s', 0):.3g} s"
-                ax.annotate(text, (n[j], err[j]), fontsize=6, color=colour[name],
+                ax.annotate(text, (n[j], err[j]), fontsize=MIN_FONT_PT, color=colour[name],
                             xytext=(3, 3), textcoords="offset points")
         log_log(ax)
         ax.grid(alpha=0.3, which="both")
-        ax.set_title(case, fontsize=9)
+        ax.set_title(case)
         ax.set_xlabel("RHS evaluations")
         ax.set_ylabel(f"error ({by_case[case][0]['error_unit']})")
-        ax.legend(fontsize=6.5, loc="best")
     for k in range(len(cases), nrows * cols):
         axes[k // cols][k % cols].axis("off")
-    none = ("" if any("rtol" in p for e in entries for p in e["points"])
-            else " (this audit ran no adaptive stepper)")
-    fig.suptitle("Work–precision per smooth case: RHS evaluations against error, adaptive "
-                 "steppers (rtol, no step cap) and fixed-step RK4 (dt levels); lower left is "
-                 f"cheaper for the same error{none}", fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.96))
-    path = os.path.join(out_dir, "work-precision.png")
-    fig.savefig(path, dpi=75)
-    plt.close(fig)
-    return [("work–precision", path)]
+    names = sorted({e["integrator"] for c in cases for e in by_case[c]})
+    fig.legend([plt.Line2D([], [], color=colour[n], marker=marker[n]) for n in names], names,
+               loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=len(names), frameon=False)
+    fig.suptitle("\n".join(textwrap.wrap(
+        "Work–precision per smooth case: RHS evaluations against error, adaptive steppers "
+        "(rtol, no step cap) and fixed-step RK4 (dt levels); lower left is cheaper for the same "
+        f"error{none}", int(13 * 5.4 * cols))))
+    return save_figure(fig, path, tight=True)
 
 
 def plot_boundedness(rows, out_dir):
@@ -494,7 +667,7 @@ def plot_boundedness(rows, out_dir):
         return []
     colour, marker = stepper_colours(r["integrator"] for r in rows)
     cases = sorted(by_case)
-    fig, axes = plt.subplots(1, len(cases), figsize=(6.0 * len(cases), 4.6), squeeze=False)
+    fig, axes = plt.subplots(1, len(cases), figsize=(6.4 * len(cases), 5.0), squeeze=False)
     for ax, case in zip(axes[0], cases):
         lost = []
         lines = []
@@ -524,39 +697,53 @@ def plot_boundedness(rows, out_dir):
             xs = np.array([50.0, 200.0])
             ax.plot(xs, 0.5 * base * xs / 50.0, ":", color="k", lw=1.5,
                     label="∝ periods (secular growth)")
+            # The audit's threshold: bounded is at most this growth from 50 to 200 periods.
+            growth = max((r["limit"] for r in by_case[case] if r.get("limit")), default=None)
+            if growth:
+                ax.plot(xs, 2.0 * base * np.array([1.0, growth]), "--", color="0.3", lw=1.5,
+                        label=f"bounded limit: ×{growth:g} from 50 to 200 periods")
         if lost:
             ax.text(0.02, 0.98, "not drawn (drift ≥ 1 or none):\n" + "\n".join(lost),
-                    transform=ax.transAxes, va="top", fontsize=7, color="red")
+                    transform=ax.transAxes, va="top", fontsize=MIN_FONT_PT, color="red")
         fails = sum(1 for r in by_case[case] if not r["pass"])
-        ax.set_title(case + (f" — {fails} FAIL" if fails else ""), fontsize=9,
+        ax.set_title(case + (f" — {fails} FAIL" if fails else ""),
                      color="red" if fails else "black")
         ax.set_xlabel("periods")
         ax.set_ylabel("relative energy drift")
         ax.set_xticks([50, 100, 200])
         ax.set_xticklabels(["50", "100", "200"])
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.12),
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14),
                   frameon=False).set_in_layout(False)
-    fig.suptitle("Energy audit, boundedness on the Hamiltonian cases: drift after 50/100/200 "
-                 "periods at the stepper's coarsest in-range dt; bounded: grows at most 1.25x "
-                 "from 50 to 200 periods (a symplectic stepper must be)", fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    fig.suptitle("\n".join(textwrap.wrap(
+        "Energy audit, boundedness on the Hamiltonian cases: drift after 50/100/200 periods at "
+        "the stepper's coarsest in-range dt; bounded: grows at most 1.25x from 50 to 200 "
+        "periods (a symplectic stepper must be)", int(13 * 6.4 * len(cases)))))
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
     path = os.path.join(out_dir, "energy-boundedness.png")
-    save_tight(fig, path, 80)
-    return [("boundedness", path)]
+    return [("boundedness", save_figure(fig, path, tight=True))]
+
+
+# docs/verification.md, "Energy": a level is in range (tested) from 5 floors up to this value;
+# above it a level is pre-asymptotic.
+ENERGY_IN_RANGE_MAX = 1e-2
 
 
 def plot_energy_levels(rows, kind, out_dir):
     """The energy audit's per-level rows of one kind ("drift": relative drift of the total
     energy on the conservative cases; "budget": budget residual relative to the largest term on
-    the dissipative ones): value against dt per stepper, log-log, one panel per case, one colour
-    per stepper (the legend below is shared; steppers whose values coincide are told apart by
-    width, the first in the legend widest). Filled markers: the levels the order was fitted
-    over; hollow: the other levels (tested against the fit, floor, pre-asymptotic); crosses:
-    "unstable (as predicted)", a blow-up the stepper's declared stability predicts; red stars:
-    "blew up", one it does not (which fails). Values above 10 (and null ones, a non-finite or
-    stopped run) are drawn at 10 with an upward triangle. A zero value has no place on the log
-    axis and is left out. Returns [(title, path)], empty without rows of that kind."""
+    the dissipative ones): value against dt per stepper, log-log, one panel per case (at most
+    PAGE_PANELS a figure), one colour per stepper (the legend below is shared; steppers whose
+    values coincide are told apart by width, the first in the legend widest). Filled markers:
+    the levels the order was fitted over; hollow: the other levels (tested against the fit,
+    floor, pre-asymptotic); crosses: "unstable (as predicted)", a blow-up the stepper's declared
+    stability predicts; red stars: "blew up", one it does not (which fails). Values above 10 (and
+    null ones, a non-finite or stopped run) are drawn at 10 with an upward triangle. A zero value
+    has no place on the log axis and is left out. What the audit checks is drawn: the top of the
+    tested range (ENERGY_IN_RANGE_MAX, grey dashed) and, per row with fitted levels, the slope its
+    fit must reach (the row's limit, dotted in its colour, through its finest fitted level: the
+    fitted levels must fall at least that steeply). Returns [(title, path)], empty without rows
+    of that kind."""
     rows = [r for r in rows if r["kind"] == kind and r.get("dts")]
     by_case = {}
     for r in rows:
@@ -564,11 +751,24 @@ def plot_energy_levels(rows, kind, out_dir):
     if not by_case:
         return []
     colour, _ = stepper_colours(r["integrator"] for r in rows)
-    clip = 10.0
     cases = sorted(by_case)
-    cols = min(4, len(cases))
+    pages = [cases[k:k + PAGE_PANELS] for k in range(0, len(cases), PAGE_PANELS)]
+    plots = []
+    for page, chunk in enumerate(pages, 1):
+        name = f"energy-{kind}" + (f"-{page}" if len(pages) > 1 else "")
+        title = kind + (f" ({page}/{len(pages)})" if len(pages) > 1 else "")
+        plots.append((title, energy_levels_page(by_case, chunk, kind, colour,
+                                                os.path.join(out_dir, f"{name}.png"))))
+    return plots
+
+
+def energy_levels_page(by_case, cases, kind, colour, path):
+    """One figure of plot_energy_levels over the given cases."""
+    clip = 10.0
+    cols = min(3, len(cases))
     nrows = (len(cases) + cols - 1) // cols
-    fig, axes = plt.subplots(nrows, cols, figsize=(4.6 * cols, 3.6 * nrows + 0.6), squeeze=False)
+    fig, axes = plt.subplots(nrows, cols, figsize=(5.4 * cols, 4.3 * nrows + 0.8), squeeze=False,
+                             layout="constrained")
     for k, case in enumerate(cases):
         ax = axes[k // cols][k % cols]
         failing = []
@@ -585,48 +785,55 @@ def plot_energy_levels(rows, kind, out_dir):
             ok = (y > 0) & np.isfinite(x)
             if not r["pass"]:
                 failing.append(name)
-            ax.plot(x[ok], y[ok], "-", color=c, lw=(2.8 if not r["pass"] else 1.0) + 1.5 * w,
+            ax.plot(x[ok], y[ok], "-", color=c, lw=(3.0 if not r["pass"] else 1.5) + 1.5 * w,
                     zorder=4 if not r["pass"] else 2)
-            fit = set(r.get("fitted", []))
-            ms = 4.5 + 2.0 * w
+            fit = [j for j in r.get("fitted", []) if 0 <= j < len(x) and ok[j]]
+            if fit and r.get("limit") and r["kind"] in ("drift", "budget"):
+                j = min(fit, key=lambda j: x[j])
+                xr = np.array([x[j], max(x[i] for i in fit)])
+                ax.plot(xr, y[j] * (xr / x[j]) ** r["limit"], ":", color=c, lw=1.5, zorder=3)
+            ms = 5.5 + 2.0 * w
             for j in np.flatnonzero(ok):
                 s = status[j]
                 if s == "blew up":
-                    ax.plot(x[j], y[j], "*", color="red", ms=10, zorder=5)
+                    ax.plot(x[j], y[j], "*", color="red", ms=11, zorder=5)
                 elif s.startswith("unstable"):
                     ax.plot(x[j], y[j], "x", color=c, ms=ms + 1.5, mew=1.5)
                 elif clipped[j]:
                     ax.plot(x[j], y[j], "^", color=c, ms=ms + 1.5, mfc="none")
                 else:
                     ax.plot(x[j], y[j], "o", color=c, ms=ms, mfc=c if j in fit else "none")
+        ax.axhline(ENERGY_IN_RANGE_MAX, color="0.4", ls="--", lw=1.2, zorder=1)
         log_log(ax)
         ax.grid(alpha=0.3, which="both")
         ax.set_xlabel("dt (s)")
         ax.set_ylabel("relative drift" if kind == "drift" else "residual / largest term")
-        ax.set_title(case + (f" — FAIL: {', '.join(failing)}" if failing else ""), fontsize=8,
+        ax.set_title(case + (f" — FAIL: {', '.join(failing)}" if failing else ""),
                      color="red" if failing else "black")
     for k in range(len(cases), nrows * cols):
         axes[k // cols][k % cols].axis("off")
-    names = sorted(colour)
-    handles = [plt.Line2D([], [], color=colour[n], marker="o", ms=4) for n in names]
-    handles += [plt.Line2D([], [], ls="none", color="k", marker="o", ms=4.5),
-                plt.Line2D([], [], ls="none", color="k", marker="o", ms=4.5, mfc="none"),
-                plt.Line2D([], [], ls="none", color="k", marker="x", ms=6, mew=1.5),
-                plt.Line2D([], [], ls="none", color="red", marker="*", ms=10),
-                plt.Line2D([], [], ls="none", color="k", marker="^", ms=6, mfc="none")]
+    names = sorted({r["integrator"] for c in cases for r in by_case[c]})
+    handles = [plt.Line2D([], [], color=colour[n], marker="o", ms=5) for n in names]
+    handles += [plt.Line2D([], [], ls="none", color="k", marker="o", ms=5.5),
+                plt.Line2D([], [], ls="none", color="k", marker="o", ms=5.5, mfc="none"),
+                plt.Line2D([], [], ls="none", color="k", marker="x", ms=7, mew=1.5),
+                plt.Line2D([], [], ls="none", color="red", marker="*", ms=11),
+                plt.Line2D([], [], ls="none", color="k", marker="^", ms=7, mfc="none"),
+                plt.Line2D([], [], color="k", ls=":", lw=1.5),
+                plt.Line2D([], [], color="0.4", ls="--", lw=1.2)]
     labels = names + ["fitted level", "other level (against the fit, floor, pre-asymptotic)",
                       "unstable (as predicted)", "blew up (not predicted: FAIL)",
-                      f"above {clip:g} or non-finite (drawn at {clip:g})"]
-    fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=6,
-               fontsize=7.5, frameon=False).set_in_layout(False)
+                      f"above {clip:g} or non-finite (drawn at {clip:g})",
+                      "slope the fit must reach (row's limit)",
+                      f"top of the tested range ({ENERGY_IN_RANGE_MAX:g})"]
+    fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0),
+               ncol=min(4, len(labels)), frameon=False)
     what = ("relative drift of the total energy on the conservative cases" if kind == "drift"
             else "budget residual relative to the largest term on the dissipative cases")
-    fig.suptitle(f"Energy audit, {kind} rows: {what}, per level from the stepper's own dt; "
-                 "thick line: a failing row", fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.96))
-    path = os.path.join(out_dir, f"energy-{kind}.png")
-    save_tight(fig, path, 75)
-    return [(kind, path)]
+    fig.suptitle("\n".join(textwrap.wrap(
+        f"Energy audit, {kind} rows: {what}, per level from the stepper's own dt; thick line: "
+        "a failing row", int(13 * 5.4 * cols))))
+    return save_figure(fig, path, tight=True)
 
 
 def floe_figures(case, run_dir, out_dir):
