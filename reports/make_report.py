@@ -346,6 +346,10 @@ def plot_case(case, out_dir, run_dir):
             if a.get_legend_handles_labels()[0]:
                 a.legend(loc="best")
             a.grid(alpha=0.3)
+    # The budget panel's legend names the residual on its twin axis too.
+    handles, labels = (a + b for a, b in zip(axes[1, 2].get_legend_handles_labels(),
+                                             ax3.get_legend_handles_labels()))
+    axes[1, 2].legend(handles, labels, loc="best")
     finish_figure(fig)  # the SI labels first, so that tight_layout sees their final width
     fig.tight_layout()
     return save_figure(fig, os.path.join(out_dir, f"{case['name']}.png"))
@@ -360,25 +364,31 @@ def save_tight(fig, path):
     keep their size) inside the saved image."""
     legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend()]
     legends += [t for t in [getattr(fig, "_suptitle", None)] if t is not None]
-    fig.savefig(path, dpi=DPI, bbox_inches="tight", bbox_extra_artists=legends)
+    # bbox_extra_artists replaces the default artists: keep those (annotations near an edge).
+    fig.savefig(path, dpi=DPI, bbox_inches="tight",
+                bbox_extra_artists=fig.get_default_bbox_extra_artists() + legends)
     plt.close(fig)
 
 
 def log_log(ax):
     """Log scales on both axes. matplotlib labels every minor tick of a short log axis and the
     labels overlap: on the x axis only those at 2 and 5 times a power of ten are labelled, and
-    only while the axis spans at most two decades."""
+    only while the axis spans at most two decades; on the y axis likewise, but only while it
+    spans at most one decade (with one decade label or none it would have no scale)."""
     ax.set_xscale("log")
     ax.set_yscale("log")
 
-    def minor(v, _pos):
-        lo, hi = ax.get_xlim()
-        if v <= 0 or lo <= 0 or np.log10(hi / lo) > 2.0:
-            return ""
-        m = v / 10 ** np.floor(np.log10(v) + 1e-9)
-        return f"{v:g}" if min(abs(m - 2), abs(m - 5)) < 1e-6 else ""
+    def minor(lim, decades):
+        def label(v, _pos):
+            lo, hi = lim()
+            if v <= 0 or lo <= 0 or np.log10(hi / lo) > decades:
+                return ""
+            m = v / 10 ** np.floor(np.log10(v) + 1e-9)
+            return f"{v:g}" if min(abs(m - 2), abs(m - 5)) < 1e-6 else ""
+        return matplotlib.ticker.FuncFormatter(label)
 
-    ax.xaxis.set_minor_formatter(matplotlib.ticker.FuncFormatter(minor))
+    ax.xaxis.set_minor_formatter(minor(ax.get_xlim, 2.0))
+    ax.yaxis.set_minor_formatter(minor(ax.get_ylim, 1.0))
 
 
 def overlap_widths(curves):
