@@ -446,32 +446,34 @@ def conv_label(r, name):
 
 
 def plot_convergence(rows, out_dir):
-    """One figure per case: error (in the case's own error_unit) against the step.
+    """One figure per case and error unit (a case whose rows had two units would get two):
+    error against the step, each axis in one unit, the y axes shared.
 
-    A case's figure has up to three panels, only those with rows: the fixed-step steppers
-    against dt; the adaptive steppers against rtol (a separate panel, not a second axis: their
-    runs have no fixed dt, the tolerance is what the audit varies and fits the slope against);
-    the ERK tables of arkode-erk ("arkode-erk:TABLE") against dt, so the legends stay readable.
+    Panels, only those with rows: the fixed-step steppers against dt; the adaptive steppers
+    against rtol (a separate panel, not a second axis: their runs have no fixed dt, the
+    tolerance is what the audit varies and fits the slope against); the ERK tables of
+    arkode-erk ("arkode-erk:TABLE") against dt. Fixed-step steppers and ERK tables are split by
+    expected order into panels of at most PANEL_ROWS lines, each with the expected order's
+    slope drawn in black (slope 1 against rtol), so the legends stay readable.
     Each row is one line, labelled "integrator (kind, observed X, limit Y, pass|FAIL)" or "NOT
     TESTED" for a row with tested == false (never "pass"); filled markers are the levels the
     slope was fitted over (the row's `fitted`), hollow ones the others; the grey dashed lines
     are each row's round-off floor per level (identical floors drawn once). A failing row is
     drawn thicker and the panel title says FAIL. Errors that are exactly zero or null have no
-    place on a log axis and are left out (the table in convergence.md has them). Colours and
-    markers are per stepper (per table) and the same in every case's figure. Returns
+    place on a log axis and are left out (the table in convergence.md has them). Markers are
+    per stepper (per table) and the same in every case's figure; colours differ within a panel.
+    Rows that coincide are told apart by width (the first in the legend widest). Returns
     [(title, path)].
     """
     by_case = {}
     for r in rows:
         by_case.setdefault(r["case"], []).append(r)
-    # Steppers and ERK tables are coloured apart (they never share a panel), so that neither
-    # runs out of the 20 colours.
-    colour, marker = stepper_colours(r["integrator"] for r in rows
-                                     if not r["integrator"].startswith("arkode-erk:"))
-    tables = stepper_colours(r["integrator"] for r in rows
-                             if r["integrator"].startswith("arkode-erk:"))
-    colour.update(tables[0])
-    marker.update(tables[1])
+    # Markers per stepper, the same in every case's figure (steppers and ERK tables apart: they
+    # never share a panel); colours per panel, so that no two lines of a panel share one.
+    _, marker = stepper_colours(r["integrator"] for r in rows
+                                if not r["integrator"].startswith("arkode-erk:"))
+    marker.update(stepper_colours(r["integrator"] for r in rows
+                                  if r["integrator"].startswith("arkode-erk:"))[1])
     by_units = {}
     for r in rows:
         by_units.setdefault(r["case"], set()).add(r["error_unit"])
@@ -480,27 +482,31 @@ def plot_convergence(rows, out_dir):
     def panel(ax, rs, adaptive, short, orders):
         floors_drawn = set()
         failed = 0
-        anchors = {}  # declared order -> (x, error) of each row's finest fitted level
-        for r in sorted(rs, key=lambda r: r["integrator"]):
+        anchors = {}  # expected order -> (x, error) of each row's finest fitted level
+        rs = sorted(rs, key=lambda r: r["integrator"])
+        curves = [(finite(r["tolerances"] if adaptive else r["dts"]), finite(r["errors"]))
+                  for r in rs]
+        # Colours per panel (at most PANEL_ROWS lines, so all differ), markers per stepper.
+        for line, (r, (x, errs), w) in enumerate(zip(rs, curves, overlap_widths(curves))):
             name = r["integrator"]
             label_name = name.split(":", 1)[1].replace("ARKODE_", "") if short else name
-            x = finite(r["tolerances"] if adaptive else r["dts"])
-            errs = finite(r["errors"])
             ok = np.isfinite(errs) & (errs > 0) & np.isfinite(x)
             fit = np.zeros(len(errs), dtype=bool)
             for k in r.get("fitted", []):
                 if 0 <= k < len(fit):
                     fit[k] = True
-            c, m = colour[name], marker[name]
+            c, m = PALETTE[line % len(PALETTE)], marker[name]
             bad = not r["pass"]
             failed += bad
             ls = ":" if not r.get("tested", True) else "-"
-            lw = 2.6 if bad else 1.5
-            ax.plot(x[ok], errs[ok], ls=ls, lw=lw, color=c, marker=m, ms=6, mfc="none", mec=c,
+            # Coinciding rows (the RK4 family): the first drawn widest, so that each shows.
+            lw = (2.6 if bad else 1.5) + 1.8 * w
+            ms = 6 + 2.5 * w
+            ax.plot(x[ok], errs[ok], ls=ls, lw=lw, color=c, marker=m, ms=ms, mfc="none", mec=c,
                     label=conv_label(r, label_name), zorder=4 if bad else 2)
             sel = ok & fit
             if sel.any():
-                ax.plot(x[sel], errs[sel], ls="none", marker=m, ms=6, mfc=c, mec=c)
+                ax.plot(x[sel], errs[sel], ls="none", marker=m, ms=ms, mfc=c, mec=c)
                 # The slope the row is held to: its expected order against dt, 1 against rtol
                 # (the tolerance rows' band is around 1).
                 p = 1 if adaptive else r.get("expected_order")
