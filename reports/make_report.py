@@ -781,6 +781,9 @@ def plot_energy_levels(rows, kind, out_dir):
 def energy_levels_page(by_case, cases, kind, colour, path):
     """One figure of plot_energy_levels over the given cases."""
     clip = 10.0
+    # Beyond PALETTE's length the colours repeat: the repeats get a dashed line.
+    dash = {n: LINESTYLES[(k // len(PALETTE)) % len(LINESTYLES)]
+            for k, n in enumerate(sorted(colour))}
     cols = min(3, len(cases))
     nrows = (len(cases) + cols - 1) // cols
     fig, axes = plt.subplots(nrows, cols, figsize=(5.4 * cols, 4.3 * nrows + 0.8), squeeze=False,
@@ -801,8 +804,8 @@ def energy_levels_page(by_case, cases, kind, colour, path):
             ok = (y > 0) & np.isfinite(x)
             if not r["pass"]:
                 failing.append(name)
-            ax.plot(x[ok], y[ok], "-", color=c, lw=(3.0 if not r["pass"] else 1.5) + 1.5 * w,
-                    zorder=4 if not r["pass"] else 2)
+            ax.plot(x[ok], y[ok], ls=dash[name], color=c,
+                    lw=(3.0 if not r["pass"] else 1.5) + 1.5 * w, zorder=4 if not r["pass"] else 2)
             fit = [j for j in r.get("fitted", []) if 0 <= j < len(x) and ok[j]]
             if fit and r.get("limit") and r["kind"] in ("drift", "budget"):
                 j = min(fit, key=lambda j: x[j])
@@ -829,7 +832,7 @@ def energy_levels_page(by_case, cases, kind, colour, path):
     for k in range(len(cases), nrows * cols):
         axes[k // cols][k % cols].axis("off")
     names = sorted({r["integrator"] for c in cases for r in by_case[c]})
-    handles = [plt.Line2D([], [], color=colour[n], marker="o", ms=5) for n in names]
+    handles = [plt.Line2D([], [], color=colour[n], ls=dash[n], marker="o", ms=5) for n in names]
     handles += [plt.Line2D([], [], ls="none", color="k", marker="o", ms=5.5),
                 plt.Line2D([], [], ls="none", color="k", marker="o", ms=5.5, mfc="none"),
                 plt.Line2D([], [], ls="none", color="k", marker="x", ms=7, mew=1.5),
