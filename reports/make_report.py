@@ -877,9 +877,7 @@ def floe_figures(case, run_dir, out_dir):
         fig.set_size_inches(5.5 * len(frames), min(max(3.9 * aspect + 1.7, 3.0), 6.5))
         png = os.path.join(out_dir, f"floes-{case['name']}.png")
         fig.tight_layout()
-        fig.savefig(png, dpi=100)
-        plt.close(fig)
-        out.append(png)
+        out.append(save_figure(fig, png))
         speed = np.nanmax(run.frames["speed"].values, initial=0.0)
         spin = np.nanmax(np.abs(run.frames["spin"].values), initial=0.0)
         if speed > 0.0 or spin > 0.0:
