@@ -36,5 +36,14 @@ if(QUSI_BUILD_TESTS)
     LABELS python
     FIXTURES_REQUIRED qusi_python_deps
     ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${CMAKE_BINARY_DIR}/python:${CMAKE_CURRENT_SOURCE_DIR}/cmake;QUSI_CORE_DIR=${CMAKE_BINARY_DIR}/python/qusi;QUSI_BINARY=$<TARGET_FILE:qusi>;QUSI_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg")
+  # The suite report's figure helpers (reports/tests: dpi, text sizes, SI prefixes, channels).
+  add_test(NAME report-figures
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider -p pytest_no_skip
+            ${PROJECT_SOURCE_DIR}/reports/tests
+    WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(report-figures PROPERTIES
+    LABELS python
+    FIXTURES_REQUIRED qusi_python_deps
+    ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${CMAKE_CURRENT_SOURCE_DIR}/cmake;MPLBACKEND=Agg")
   add_dependencies(qusi_python qusi)
 endif()
