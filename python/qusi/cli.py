@@ -39,6 +39,14 @@ def _parser():
     pp.add_argument("--max-frames", type=int, default=None, metavar="N",
                     help="at most N evenly spaced frames in the animation (>= 1; default all)")
     pp.add_argument("--dpi", type=int, default=150, help="snapshot resolution (>= 50; default 150)")
+    pp.add_argument("--watch", action="store_true",
+                    help="follow a run that is being written: redraw its last frame to "
+                         "DIR/latest.png whenever a new frame is complete, until the run ends "
+                         "(or no frame came for --stale seconds); the file may appear later")
+    pp.add_argument("--interval", type=float, default=2.0, metavar="S",
+                    help="--watch: seconds between looks at the file (> 0; default 2)")
+    pp.add_argument("--stale", type=float, default=120.0, metavar="S",
+                    help="--watch: stop after S seconds without a new frame (> 0; default 120)")
     return p
 
 
@@ -94,9 +102,42 @@ def _plan(args):
     return run, frames
 
 
+def watch_command(args):
+    from . import plot
+
+    if not args.interval > 0 or not args.stale > 0:
+        raise BadInput(f"--interval {args.interval:g}, --stale {args.stale:g}: allowed numbers > 0")
+    if args.dpi < 50:
+        raise BadInput(f"--dpi {args.dpi}: allowed an integer >= 50")
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise BadInput(f"--out {args.out}: exists and is not a directory; allowed: a directory "
+                       "(created if missing)")
+    if os.path.exists(args.run):  # a file that is there already must be a run file
+        from . import run as qrun
+
+        try:
+            qrun.open(args.run).close()
+        except (qrun.NotARunFile, OSError) as e:
+            raise BadInput(f"{e}; allowed: a run file written by qusi run (HDF5, format "
+                           f"'qusi-run')") from None
+    os.makedirs(args.out, exist_ok=True)
+    out = os.path.join(args.out, "latest.png")
+
+    def said(run, k):
+        print(f"{out}: frame {k}, t = {float(run.times[k]):g} s", flush=True)
+
+    n = plot.watch(args.run, out=out, color=args.color, interval_s=args.interval,
+                   stale_s=args.stale, dpi=args.dpi, on_update=said)
+    if n == 0:
+        raise BadInput(f"{args.run}: no frame appeared within --stale {args.stale:g} s")
+    return EXIT_OK
+
+
 def plot_command(args):
     from . import plot
 
+    if args.watch:
+        return watch_command(args)
     run, frames = _plan(args)
     with run:
         os.makedirs(args.out, exist_ok=True)

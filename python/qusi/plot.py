@@ -444,3 +444,47 @@ def animate(run, out="run.gif", color="speed", fps=8, max_frames=None, figsize=(
         finally:
             plt.close(fig)
     return str(out)
+
+
+def watch(path, out="latest.png", color="speed", interval_s=2.0, stale_s=120.0,
+          max_updates=None, dpi=150, on_update=None):
+    """Follow a run while it is written: every interval_s, open the file again (qusi.open reads a
+    live file as a SWMR reader, cut to its complete frames) and, when it holds a new frame, draw
+    the last one to out (written under a temporary name and renamed, so a viewer never reads a
+    half-written picture). Waits up to stale_s for the file to appear (a run publishes it once
+    its first frame can be written).
+
+    Stops when the run is over (the file no longer carries the open-for-write flags: its writer
+    closed it), after max_updates pictures, or when no new frame came for stale_s seconds (a
+    writer that was killed leaves the flags set). on_update(run, frame) is called after each
+    picture. Returns the number of pictures drawn."""
+    from .run import open as open_run
+
+    _check_out(out, ("png", "pdf", "svg"))
+    if not interval_s > 0 or not stale_s > 0:
+        raise ValueError(f"interval_s {interval_s}, stale_s {stale_s}: allowed numbers > 0")
+    import time
+
+    drawn, last_frames = 0, 0
+    last_change = time.monotonic()
+    while True:
+        live = True
+        if os.path.exists(path):
+            with open_run(path) as run:
+                live = run.live
+                if run.n_frames > last_frames:
+                    k = run.n_frames - 1
+                    root, ext = os.path.splitext(str(out))
+                    tmp = f"{root}.partial-{os.getpid()}{ext}"
+                    snapshot(run, time=float(run.times[k]), color=color, out=tmp, dpi=dpi)
+                    os.replace(tmp, out)
+                    drawn += 1
+                    last_frames = run.n_frames
+                    last_change = time.monotonic()
+                    if on_update is not None:
+                        on_update(run, k)
+        if not live or (max_updates is not None and drawn >= max_updates):
+            return drawn
+        if time.monotonic() - last_change > stale_s:
+            return drawn
+        time.sleep(interval_s)

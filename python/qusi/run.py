@@ -157,15 +157,16 @@ def _series(ds, rows, dims, attrs, last=None, fn=None, dtype=None):
 
 
 def _open_h5(path):
-    """h5py File of a run, opened plainly or, for a file still open for writing (a running or
-    killed writer), as a SWMR reader (docs/output-format.md "Live reading")."""
+    """(h5py File, live) of a run: opened plainly, or, for a file still open for writing (a
+    running or killed writer: live is True), as a SWMR reader (docs/output-format.md "Live
+    reading")."""
     if not os.path.exists(path):
         raise FileNotFoundError(f"{path}: no such file")
     try:
-        return h5py.File(path, "r")
+        return h5py.File(path, "r"), False
     except OSError as plain:
         try:
-            return h5py.File(path, "r", swmr=True)
+            return h5py.File(path, "r", swmr=True), True
         except OSError:
             raise NotARunFile(f"{path}: not an HDF5 file that opens ({plain})") from None
 
@@ -182,12 +183,14 @@ class Run:
     contacts  xarray Dataset, dim contact (every frame's contacts; variable frame: the frame of
               each row) and time (frame_start, count); contacts_at(k) gives frame k's rows
     n_frames  number of complete frames
+    live      whether the file is still open for writing (its run is going, or was killed):
+              it was opened as a SWMR reader and may grow; open it again to see new frames
     projection  the local plotting projection (geometry.AzimuthalEqualArea, km)
     """
 
     def __init__(self, path):
         self.path = str(path)
-        self._f = _open_h5(self.path)
+        self._f, self.live = _open_h5(self.path)
         try:
             self._read_all()
         except NotARunFile:

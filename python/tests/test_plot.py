@@ -175,3 +175,48 @@ def test_qusi_plot_takes_the_python_dir_from_the_environment(qusi_bin, tmp_path)
     env["QUSI_PYTHON_DIR"] = PYTHON_DIR
     done = subprocess.run([qusi_bin, "plot", "--help"], capture_output=True, text=True, env=env)
     assert done.returncode == 0 and "--color" in done.stdout
+
+
+# ---- watching a run while it is written ------------------------------------------------------
+
+def test_watch_follows_a_live_run(qusi_bin, tmp_path):
+    """A run that goes on for about 20 s (6000 model s at one thread, a frame every 60 s): watch
+    draws its newest complete frame three times, each a later frame, while the file is live."""
+    out = tmp_path / "live.h5"
+    case = os.path.join(os.path.dirname(PYTHON_DIR), "cases", "sheet-wind.toml")
+    writer = subprocess.Popen([qusi_bin, "run", case, "--out", str(out), "--quiet", "--threads",
+                               "1", "--t-end", "6000"])
+    try:
+        seen = []
+        picture = tmp_path / "latest.png"
+        n = qusi.plot.watch(str(out), out=str(picture), interval_s=0.3, stale_s=60.0,
+                            max_updates=3, dpi=60,
+                            on_update=lambda run, k: seen.append((k, run.live)))
+        assert writer.poll() is None, "the run ended before the watch did: make it longer"
+    finally:
+        writer.terminate()
+        writer.wait()
+    assert n == 3
+    frames = [k for k, _ in seen]
+    assert frames == sorted(set(frames)), frames  # each picture a later frame
+    assert all(live for _, live in seen)
+    assert Image.open(picture).format == "PNG"
+    assert not [p for p in os.listdir(tmp_path) if "partial" in p]  # renamed into place
+
+
+def test_watch_of_a_finished_run_draws_its_last_frame_once(sheet_file, tmp_path):
+    seen = []
+    n = qusi.plot.watch(sheet_file, out=str(tmp_path / "last.png"), interval_s=0.1,
+                        on_update=lambda run, k: seen.append((k, run.live, run.n_frames)))
+    assert n == 1
+    (k, live, frames), = seen
+    assert not live and k == frames - 1
+
+
+def test_cli_watch_writes_latest_png(cli, sheet_file, tmp_path):
+    done = cli(sheet_file, "--out", str(tmp_path / "w"), "--watch", "--interval", "0.1")
+    assert done.returncode == 0, done.stderr
+    assert Image.open(tmp_path / "w" / "latest.png").format == "PNG"
+    bad = cli(sheet_file, "--out", str(tmp_path / "x"), "--watch", "--interval", "0")
+    assert bad.returncode == 2 and "--interval" in bad.stderr
+    assert not os.path.exists(tmp_path / "x")

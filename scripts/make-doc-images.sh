@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The floe pictures in docs/images/ (docs/python.md shows them): sheet-wind and the Bering Strait
+# wind case, each run with `qusi run`, then drawn with `qusi plot` (snapshots) and
+# qusi.plot.animate (the GIFs). Run it after a build of the release preset (./qusi --help builds
+# it), or with QUSI_BINARY naming another build's program; about two minutes on 2 cores. The
+# Bering case needs its mesh, made here if missing (cases/bering-wind.toml says how).
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$here"
+qusi="${QUSI_BINARY:-$here/build/release/app/qusi}"
+[[ -x "$qusi" ]] || { echo "make-doc-images: build the release preset first (./qusi --help)" >&2; exit 1; }
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+out="$here/docs/images"
+mkdir -p "$out"
+
+"$qusi" run cases/sheet-wind.toml --quiet --out "$work/sheet-wind.h5"
+if [[ ! -f build/bering-strait-elements.toml ]]; then
+  "$qusi" mesh cases/mesh/bering-strait.toml --out build/bering-strait-elements.toml
+fi
+"$qusi" run cases/bering-wind.toml --quiet --out "$work/bering-wind.h5"
+
+"$qusi" plot "$work/sheet-wind.h5" --out "$work/sheet-wind" --times 600 --color speed --animate none
+"$qusi" plot "$work/bering-wind.h5" --out "$work/bering-wind" --times 30 --color stress \
+  --animate none
+cp "$work/sheet-wind/snapshot-600s.png" "$out/sheet-wind-speed-600s.png"
+cp "$work/bering-wind/snapshot-30s.png" "$out/bering-wind-stress-30s.png"
+
+PYTHONPATH="$here/python" /usr/bin/python3 - "$work" "$out" <<'EOF'
+import sys
+import qusi
+import qusi.plot
+
+work, out = sys.argv[1], sys.argv[2]
+with qusi.open(f"{work}/sheet-wind.h5") as run:
+    qusi.plot.animate(run, out=f"{out}/sheet-wind-speed.gif", color="speed", fps=4, dpi=60)
+with qusi.open(f"{work}/bering-wind.h5") as run:
+    qusi.plot.animate(run, out=f"{out}/bering-wind-stress.gif", color="stress", fps=4, dpi=60)
+EOF
+ls -l "$out"
