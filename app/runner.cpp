@@ -120,6 +120,13 @@ class Recorder final : public integrators::StepObserver {
     return true;
   }
 
+  // A fault found at the end of a step (containment): y holds that step's state, which the
+  // stop frame saves under its own step and time.
+  void on_fault_step(std::int64_t step, double t, const model::Vector& /*y*/) override {
+    last_step_ = step;
+    last_t_ = t;
+  }
+
   // The watchdog (issue 11): the contacts as after_step left them, against the step. Returns
   // false when strict mode stops the run.
   bool watch(double t) {
@@ -402,7 +409,8 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
     result =
         integrators::integrate(*stepper, dyn, y, t0, config.time.t_end_s, dt, &rec, step0, 0.0);
   } catch (const RunFault&) {
-    // y holds the last good state; save it so the file shows where the run stopped.
+    // y holds the last good state (or, for a fault found at the end of a step, that step's
+    // whole state: Recorder::on_fault_step); save it so the file shows where the run stopped.
     progress.finish();
     if (writer && !writer->broken() && rec.last_step_ > rec.last_frame_step_ &&
         rec.last_step_ >= 0) {

@@ -39,8 +39,17 @@ RunResult integrate(Stepper& stepper, Dynamics& dynamics, Vector& y, double t0, 
     // NaNs are caught before the discrete part sees them; the unit-quaternion test runs after
     // after_step has projected q for the steppers that need it.
     if (!y.allFinite()) fail(dynamics.state_fault(y).value_or("a non-finite state"));
-    const model::StepReport report =
-        dynamics.after_step(t_new, y, sr.dt_taken_s, !stepper.traits().keeps_unit_quaternion);
+    model::StepReport report;
+    try {
+      report =
+          dynamics.after_step(t_new, y, sr.dt_taken_s, !stepper.traits().keeps_unit_quaternion);
+    } catch (const RunFault&) {
+      // after_step throws only once its work is done, so the step's state is whole: keep it.
+      ++result.steps;
+      result.t_s = t_new;
+      if (observer) observer->on_fault_step(result.steps, t_new, y);
+      throw;
+    }
     if (auto fault = dynamics.state_fault(y)) fail(*fault);
     if (report.topology_changed) stepper.reset();
     t = t_new;

@@ -606,16 +606,6 @@ StepReport WorldDynamics::after_step(double t, Vector& y, double dt, bool normal
     step_chunks_[chunk] = acc;
   });
   for (std::size_t c = 0; c < chunk_count(nc); ++c) combine(step_chunks_[c]);
-  if (containment_.count > 0 && p.collision.containment == ContainmentPolicy::stop) {
-    std::ostringstream msg;
-    msg << "at t = " << t << " s element " << containment_.j << " and element " << containment_.i
-        << " overlap with one outline entirely inside the other (" << containment_.count
-        << " such pair(s)): the collision potential is flat there, so no force can separate "
-           "them. Reduce dt or raise the contact stiffness, or set collision.containment = "
-           "\"warn\".";
-    throw RunFault(msg.str());
-  }
-
   // Most touching dissipative collision contacts on one free element (ContactHealth).
   {
     const auto chunks = chunk_count(static_cast<std::size_t>(world_.size()));
@@ -766,6 +756,18 @@ StepReport WorldDynamics::after_step(double t, Vector& y, double dt, bool normal
   slot_groups_ = kContactGroups;
   slots_version_ = cworld().contacts_version();
   if (!shape_changed) incidence_version_ = slots_version_;
+  // Containment stops the run only now, with the whole discrete part done: the world and y are
+  // then the consistent state of this step, which the stop frame saves (integrators::integrate
+  // counts the step). Stopping in the middle left the collisions updated and the bonds not.
+  if (containment_.count > 0 && p.collision.containment == ContainmentPolicy::stop) {
+    std::ostringstream msg;
+    msg << "at t = " << t << " s element " << containment_.j << " and element " << containment_.i
+        << " overlap with one outline entirely inside the other (" << containment_.count
+        << " such pair(s)): the collision potential is flat there, so no force can separate "
+           "them. Reduce dt or raise the contact stiffness, or set collision.containment = "
+           "\"warn\".";
+    throw RunFault(msg.str());
+  }
   return report;
 }
 

@@ -228,17 +228,16 @@ Enum enum_named(std::span<const contact::VariantName<Enum>> table, const std::st
 // the run and is rethrown once the driver has returned (never through the C++ loop).
 class PyObserver final : public integrators::StepObserver {
  public:
-  PyObserver(std::int64_t& steps, double& t, Vector& last_good, py::object self,
-             py::object callback, std::int64_t every, std::int64_t max_steps)
+  PyObserver(std::int64_t& steps, double& t, py::object self, py::object callback,
+             std::int64_t every, std::int64_t max_steps)
       : steps_(steps),
         t_(t),
-        last_good_(last_good),
         self_(std::move(self)),
         callback_(std::move(callback)),
         every_(every),
         max_steps_(max_steps) {}
 
-  bool on_step(std::int64_t step, double t, const Vector& y,
+  bool on_step(std::int64_t step, double t, const Vector& /*y*/,
                const model::StepReport& /*report*/) override {
     steps_ = step;
     t_ = t;
@@ -251,8 +250,12 @@ class PyObserver final : public integrators::StepObserver {
       error_ = std::move(e);
       go_on = false;
     }
-    last_good_ = y;  // as the callback left it (y is the simulation's state)
     return go_on;
+  }
+  // A fault found at the end of a step (containment): the step was taken, y is its state.
+  void on_fault_step(std::int64_t step, double t, const Vector& /*y*/) override {
+    steps_ = step;
+    t_ = t;
   }
   void rethrow() {
     if (error_) throw *error_;
@@ -261,7 +264,6 @@ class PyObserver final : public integrators::StepObserver {
  private:
   std::int64_t& steps_;
   double& t_;
-  Vector& last_good_;
   py::object self_, callback_;
   std::int64_t every_, max_steps_, taken_ = 0;
   std::optional<py::error_already_set> error_;
@@ -312,16 +314,15 @@ class Simulation {
       bool& flag;
       ~Unset() { flag = false; }
     } unset{running_};
-    Vector last_good = y_;
-    PyObserver obs(steps_, t_, last_good, std::move(self), std::move(callback), every, max_steps);
+    PyObserver obs(steps_, t_, std::move(self), std::move(callback), every, max_steps);
     // The runner's loop (origin 0, step numbers from steps_), so the times are its times.
     integrators::RunResult r;
     try {
       r = integrators::integrate(*stepper_, *dyn_, y_, t_, t_end, dt_, &obs, steps_, 0.0);
     } catch (const RunFault&) {
-      // A fault found in after_step (containment) leaves y at the failed step: back to the
-      // last accepted one (the contacts may keep that step's discrete updates).
-      y_ = std::move(last_good);
+      // y_ is the last good state (a NaN or an element off the sphere: integrate restored it)
+      // or, for a fault found at the end of a step (containment), that step's whole state,
+      // whose step and time on_fault_step recorded; either way consistent with the contacts.
       throw;
     }
     steps_ = r.steps;

@@ -344,7 +344,7 @@ def test_lonlat_vertices_and_motion():
     assert sim2.params["time.dt_s"] == "0.25"
 
 
-def test_run_fault_is_a_runtime_error_and_keeps_the_last_good_state():
+def test_run_fault_is_a_runtime_error_and_keeps_the_faulted_steps_whole_state():
     """An ice square moved (by the q setter) inside a coast square: the next step finds the
     containment and raises qusi::RunFault as _core.RunFault, a RuntimeError, with its message."""
     big = np.array([[-0.05, 79.95], [0.05, 79.95], [0.05, 80.05], [-0.05, 80.05]])
@@ -365,4 +365,8 @@ def test_run_fault_is_a_runtime_error_and_keeps_the_last_good_state():
     with pytest.raises(_core.RunFault, match="entirely inside the other") as err:
         sim.step()
     assert isinstance(err.value, RuntimeError)
-    assert sim.steps == 0 and np.array_equal(sim.q, before)
+    # Containment is found once the step's discrete part is done: the step counts, and the
+    # state is that step's (the contacts' too), not the one before it.
+    assert sim.steps == 1 and sim.t == 0.01
+    assert not np.array_equal(sim.q, before)
+    assert np.isfinite(sim.energy()["total_J"])

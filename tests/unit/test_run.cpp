@@ -305,6 +305,64 @@ TEST_F(RunTest, UnstableRunStopsWithTheLastGoodFrameSaved) {
   EXPECT_GT(t.back(), 0.0);
 }
 
+// A small ice square thrown at 1980 m/s (no drag) into a coast square 11 km tall: after step 1 it
+// is 0.9 km short of the coast square, after step 2 entirely inside it, which after_step finds
+// (collision.containment = "stop"). The stop frame must be the state of step 2 under step 2's
+// number and time; it used to carry step 2's state under step 1's, with the collisions updated
+// and the bonds not.
+TEST_F(RunTest, ContainmentStopsWithTheWholeStateOfTheStepThatFoundIt) {
+  std::ofstream(dir_ / "pair.toml") << R"(format = "qusi-elements"
+version = 1
+[[element]]
+kind = "ice"
+vertices_lonlat_deg = [[0.2, 79.99], [0.21, 79.99], [0.21, 80.01], [0.2, 80.01]]
+velocity_en_m_s = [-1980.0, 0.0]
+bond = false
+[[element]]
+kind = "coast"
+vertices_lonlat_deg = [[-0.05, 79.95], [0.05, 79.95], [0.05, 80.05], [-0.05, 80.05]]
+bond = false
+)";
+  const std::string text = R"(
+[case]
+name = "containment"
+[time]
+dt_s = 1.0
+t_end_s = 10.0
+force_dt = true
+[output]
+interval_s = 100.0
+[elements]
+source = "file"
+file = "pair.toml"
+[model]
+coriolis = false
+[drag]
+air_drag_coefficient = 0.0
+water_drag_coefficient = 0.0
+)";
+  RunOptions o;
+  o.output = dir_ / "contained.h5";
+  try {
+    run_case(cases::parse_case_file(text, "containment.toml", dir_), o);
+    FAIL() << "the run did not stop";
+  } catch (const RunFault& e) {
+    EXPECT_NE(std::string(e.what()).find("entirely inside the other"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("t = 2 s"), std::string::npos) << e.what();
+  }
+  const model::h5::File f = model::h5::File::open_read_only(*o.output);
+  EXPECT_EQ(f.read<std::int64_t>("frames/step").values, (std::vector<std::int64_t>{0, 2}));
+  EXPECT_EQ(f.read<double>("frames/t_s").values, (std::vector<double>{0.0, 2.0}));
+  EXPECT_EQ(f.read<std::uint8_t>("frames/kind").values, (std::vector<std::uint8_t>{0, 1}));
+  // The saved state is step 2's: the square's centroid is inside the coast square (|lon| of a
+  // few hundredths of a degree), not 0.1 degree east of it where step 1 left it.
+  const auto lonlat = f.read<double>("frames/lonlat_deg").values;  // [2 frames, 2, 2]
+  ASSERT_EQ(lonlat.size(), 8u);
+  EXPECT_LT(std::abs(lonlat[4]), 0.02);
+  EXPECT_NEAR(lonlat[5], 80.0, 0.01);
+}
+
 }  // namespace
 }  // namespace qusi::app
 
