@@ -1028,7 +1028,19 @@ hid_t open_for_writing(const std::filesystem::path& file, unsigned flags, bool c
     check(H5Pset(fapl.get(), "clear_status_flags", &clear), w,
           "cannot ask HDF5 to clear the file's status flags");
   }
-  return check(H5Fopen(name.c_str(), flags, fapl.get()), w, what);
+  const hid_t id = check(H5Fopen(name.c_str(), flags, fapl.get()), w, what);
+  if (clear_status_flags) {
+    // A SWMR writer that died may have written and indexed data beyond the end of allocation
+    // its superblock last recorded: SWMR readers do not check addresses against it, but this
+    // open does ("addr overflow" on the first chunk past it). Take the end of allocation up to
+    // the file's length, as h5clear --increment does; the data is on disk (SWMR flushes a chunk
+    // before the index entry that points at it).
+    if (H5Fincrement_filesize(id, 0) < 0) {
+      H5Fclose(id);
+      fail(w, "cannot extend the end of allocation to the file's length");
+    }
+  }
+  return id;
 }
 
 }  // namespace

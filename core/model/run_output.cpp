@@ -57,25 +57,38 @@ constexpr const char* kFrameSeries[] = {"frames/t_s",
                                         "frames/kind",
                                         "frames/time",
                                         "contacts/time",
-                                        "contacts/contact_count"};
-// Per-frame series that format 5 added (the netCDF time coordinates and the CF ragged count).
+                                        "contacts/contact_count",
+                                        "restart/bond_count",
+                                        "restart/memory_count",
+                                        "restart/stepper_count"};
+// Per-frame series that format 5 added (the netCDF time coordinates and the row counts).
 bool new_in_format5(std::string_view d) {
-  return d == "frames/time" || d == "contacts/time" || d == "contacts/contact_count";
+  return d == "frames/time" || d == "contacts/time" || d == "contacts/contact_count" ||
+         d == "restart/bond_count" || d == "restart/memory_count" || d == "restart/stepper_count";
 }
+// A block's rows of frame k are count[k] rows from start[k] (format 5). The count is appended
+// with the frame's data, before the flush that precedes the commit record, so a complete frame's
+// count is on disk whatever a writer killed during the next frame left: rows after the block,
+// or the next frame's start, may already be visible then (HDF5 orders the flushes of one
+// dataset's metadata, not those of different datasets). Files of format 4 and older have no
+// counts: a block ends at the next frame's start, or at the end of the data.
 struct Block {
   const char* start;
+  const char* count;
   std::vector<const char*> data;
 };
 const std::vector<Block>& blocks() {
   static const std::vector<Block> b = {
       {"contacts/frame_start",
+       "contacts/contact_count",
        {"contacts/pair", "contacts/bond", "contacts/durability", "contacts/overlap_offset_m2",
         "contacts/overlap_area_m2", "contacts/sigma_n_Pa", "contacts/sigma_s_Pa",
         "contacts/normal_force_N", "contacts/energy_J"}},
-      {"restart/bond_start", {"restart/bonds", "restart/bond_durability"}},
+      {"restart/bond_start", "restart/bond_count", {"restart/bonds", "restart/bond_durability"}},
       {"restart/memory_start",
+       "restart/memory_count",
        {"restart/memory_pair", "restart/memory_state", "restart/memory_from_bond"}},
-      {"restart/stepper_start", {"restart/stepper"}},
+      {"restart/stepper_start", "restart/stepper_count", {"restart/stepper"}},
   };
   return b;
 }
@@ -207,12 +220,14 @@ const std::vector<VariableSpec>& variable_specs() {
       {"contacts/normal_force_N", {"contact"}, "N", "normal force"},
       {"contacts/energy_J", {"contact"}, "J", "stored elastic energy of the contact"},
       {"restart/bond_start", {"frame"}, nullptr, "first row of each frame's bonds"},
+      {"restart/bond_count", {"frame"}, nullptr, "number of bond rows of each frame"},
       {"restart/bonds",
        {"bond", "bond_column"},
        nullptr,
        "bond: element i, element j, side of i, side of j"},
       {"restart/bond_durability", {"bond"}, "1", "bond durability D_b"},
       {"restart/memory_start", {"frame"}, nullptr, "first row of each frame's collision memory"},
+      {"restart/memory_count", {"frame"}, nullptr, "number of collision memory rows of each frame"},
       {"restart/memory_pair",
        {"memory", "pair_member"},
        nullptr,
@@ -226,6 +241,7 @@ const std::vector<VariableSpec>& variable_specs() {
        nullptr,
        "whether the collision contact replaced a failed bond"},
       {"restart/stepper_start", {"frame"}, nullptr, "first row of each frame's stepper state"},
+      {"restart/stepper_count", {"frame"}, nullptr, "number of stepper values of each frame"},
       {"restart/stepper", {"stepper_value"}, nullptr, "stepper state (history, proposals)"},
       {"restart/events", {"frame"}, nullptr, "failure events logged up to each frame"},
       {"energy/time", {"time"}, "s", "time", "time"},
@@ -337,6 +353,9 @@ void describe_for_netcdf(h5::File& f, const std::string& time_units,
   // CF contiguous ragged arrays: each count variable names the dimension it counts rows of.
   f.open_dataset("contacts/contact_count").write_attribute("sample_dimension", "contact");
   f.open_dataset("elements/vertex_count").write_attribute("sample_dimension", "vertex");
+  f.open_dataset("restart/bond_count").write_attribute("sample_dimension", "bond");
+  f.open_dataset("restart/memory_count").write_attribute("sample_dimension", "memory");
+  f.open_dataset("restart/stepper_count").write_attribute("sample_dimension", "stepper_value");
 }
 
 std::string where(const h5::File& f, const std::string& dataset) {
@@ -365,7 +384,24 @@ std::pair<std::size_t, std::size_t> block_rows(const h5::File& f, const Block& b
     return static_cast<std::size_t>(v);
   };
   const std::size_t begin = read_start(k);
-  const std::size_t end = k + 1 < frames ? read_start(k + 1) : total;
+  if (f.exists(b.count)) {
+    const h5::Dataset count = f.open_dataset(b.count);
+    if (count.rows() <= k) {
+      throw InputError(where(f, b.count) + ": " + std::to_string(count.rows()) +
+                       " rows for frame " + std::to_string(k) + "; allowed: one row per frame");
+    }
+    const std::int64_t n = count.read_rows<std::int64_t>(k, k + 1).values[0];
+    if (n < 0 || static_cast<std::uint64_t>(n) > total - begin) {
+      throw InputError(where(f, b.count) + ": row " + std::to_string(k) + " is " +
+                       std::to_string(n) + "; allowed: 0 to " + std::to_string(total - begin) +
+                       " (the rows of /" + b.data[0] + " from the frame's start " +
+                       std::to_string(begin) + ")");
+    }
+    return {begin, begin + static_cast<std::size_t>(n)};
+  }
+  // No counts (format 4 and older): the next frame's start where one was written (also for the
+  // last complete frame, when a writer killed during the next frame had appended its start).
+  const std::size_t end = k + 1 < std::max(frames, start.rows()) ? read_start(k + 1) : total;
   if (end < begin) {
     throw InputError(where(f, b.start) + ": rows " + std::to_string(k) + " and " +
                      std::to_string(k + 1) + " decrease (" + std::to_string(begin) + ", " +
@@ -645,13 +681,16 @@ void RunWriter::create_layout(const RunMetadata& meta, const World& world, int d
     f.create_extensible(std::string("contacts/") + name, DType::f64, {}, ro);
   }
   f.create_extensible("restart/bond_start", DType::i64, {}, fo);
+  f.create_extensible("restart/bond_count", DType::i64, {}, fo);
   f.create_extensible("restart/bonds", DType::i64, {4}, ro);
   f.create_extensible("restart/bond_durability", DType::f64, {}, ro);
   f.create_extensible("restart/memory_start", DType::i64, {}, fo);
+  f.create_extensible("restart/memory_count", DType::i64, {}, fo);
   f.create_extensible("restart/memory_pair", DType::i64, {2}, ro);
   f.create_extensible("restart/memory_state", DType::f64, {2}, ro);
   f.create_extensible("restart/memory_from_bond", DType::u8, {}, ro);
   f.create_extensible("restart/stepper_start", DType::i64, {}, fo);
+  f.create_extensible("restart/stepper_count", DType::i64, {}, fo);
   f.create_extensible("restart/stepper", DType::f64, {}, ro);
   f.create_extensible("restart/events", DType::i64, {}, fo);
   f.create_extensible("energy/time", DType::f64, {}, ro);
@@ -892,6 +931,8 @@ void RunWriter::write_frame_data(std::int64_t step, double t, const Vector& y,
       m.ds("restart/bonds").append(std::span<const std::int64_t>(ids));
       m.ds("restart/bond_durability").append(std::span<const double>(dur));
     }
+    const auto nb = static_cast<std::int64_t>(bonds.size());
+    m.ds("restart/bond_count").append(std::span<const std::int64_t>(&nb, 1));
   }
   const auto mstart = static_cast<std::int64_t>(m.ds("restart/memory_from_bond").rows());
   m.ds("restart/memory_start").append(std::span<const std::int64_t>(&mstart, 1));
@@ -909,9 +950,13 @@ void RunWriter::write_frame_data(std::int64_t step, double t, const Vector& y,
     m.ds("restart/memory_state").append(std::span<const double>(ms));
     m.ds("restart/memory_from_bond").append(std::span<const std::uint8_t>(mb));
   }
+  const auto nm = static_cast<std::int64_t>(mb.size());
+  m.ds("restart/memory_count").append(std::span<const std::int64_t>(&nm, 1));
   const auto sstart = static_cast<std::int64_t>(m.ds("restart/stepper").rows());
   m.ds("restart/stepper_start").append(std::span<const std::int64_t>(&sstart, 1));
   if (!stepper_state.empty()) m.ds("restart/stepper").append(stepper_state);
+  const auto ns = static_cast<std::int64_t>(stepper_state.size());
+  m.ds("restart/stepper_count").append(std::span<const std::int64_t>(&ns, 1));
   write_events_data(world);
   const auto ev = static_cast<std::int64_t>(events_base_ + events_written_);
   m.ds("restart/events").append(std::span<const std::int64_t>(&ev, 1));

@@ -356,7 +356,11 @@ class Run:
         F = self.n_frames
         starts_all = g["frame_start"]
         starts = starts_all[:F]
-        if starts_all.shape[0] > F:  # the next frame has begun: its start ends ours
+        if "contact_count" in g and F > 0:
+            # Format 5: each frame's row count, on disk with the frame (a writer killed during
+            # the next frame may have exposed some of that frame's rows, or its start, already).
+            end = int(starts[F - 1] + g["contact_count"][F - 1])
+        elif starts_all.shape[0] > F:  # the next frame has begun: its start ends ours
             end = int(starts_all[F])
         else:
             end = int(g["bond"].shape[0])

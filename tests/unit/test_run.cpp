@@ -195,6 +195,67 @@ TEST_F(RunTest, CorruptRestartDataIsRefusedNamingTheDataset) {
   }
 }
 
+// A writer killed during frame k+1 can leave some of that frame's rows visible, and its start
+// rows too, beside the complete frame k: HDF5 orders the flushes of one dataset's metadata, not
+// those of different datasets. The restart point of frame k must be its own rows all the same:
+// the per-frame counts (format 5) bound each block. Caught: ending frame k's block at the end of
+// the data (the rows of frame k+1 taken in) or at a start row the reader did not count.
+TEST_F(RunTest, RowsOfAnIncompleteNextFrameAreNotTakenIntoTheLastCompleteOne) {
+  RunOptions full;
+  full.output = dir_ / "full.h5";
+  full.integrator = "ab3";  // a stepper with history: a stepper-state block to bound
+  run_case(config(), full);
+  const model::RestartPoint want = model::read_restart(*full.output);
+  ASSERT_FALSE(want.bonds.empty());
+  ASSERT_FALSE(want.memory.empty());
+  ASSERT_FALSE(want.stepper_state.empty());
+  for (const bool next_starts : {false, true}) {
+    SCOPED_TRACE(next_starts ? "the next frame's starts visible" : "its rows only");
+    const fs::path leaky = dir_ / "leaky.h5";
+    fs::remove(leaky);
+    fs::copy_file(*full.output, leaky);
+    {
+      model::h5::File f = model::h5::File::open_read_write(leaky);
+      // The last frame's rows once more, as the next frame would append them (no count, no
+      // commit record: the frame is incomplete), and with next_starts its start row as well.
+      const auto again = [&](const char* start, std::vector<const char*> data) {
+        model::h5::Dataset s = f.open_dataset(start);
+        const auto from =
+            static_cast<std::size_t>(s.read_rows<std::int64_t>(s.rows() - 1, s.rows()).values[0]);
+        const auto end = static_cast<std::int64_t>(f.open_dataset(data[0]).rows());
+        for (const char* name : data) {
+          model::h5::Dataset d = f.open_dataset(name);
+          const std::size_t rows = d.rows();
+          const std::string_view n(name);
+          if (n == "restart/memory_from_bond") {
+            d.append(std::span<const std::uint8_t>(d.read_rows<std::uint8_t>(from, rows).values));
+          } else if (n == "restart/bonds" || n == "restart/memory_pair") {
+            d.append(std::span<const std::int64_t>(d.read_rows<std::int64_t>(from, rows).values));
+          } else {
+            d.append(std::span<const double>(d.read_rows<double>(from, rows).values));
+          }
+        }
+        if (next_starts) s.append(std::span<const std::int64_t>(&end, 1));
+      };
+      again("restart/bond_start", {"restart/bonds", "restart/bond_durability"});
+      again("restart/memory_start",
+            {"restart/memory_pair", "restart/memory_state", "restart/memory_from_bond"});
+      again("restart/stepper_start", {"restart/stepper"});
+      f.close();
+    }
+    const model::RestartPoint got = model::read_restart(leaky);
+    EXPECT_EQ(got.frame, want.frame);
+    ASSERT_EQ(got.bonds.size(), want.bonds.size());
+    ASSERT_EQ(got.memory.size(), want.memory.size());
+    EXPECT_EQ(got.stepper_state, want.stepper_state);
+    for (std::size_t b = 0; b < want.bonds.size(); ++b) {
+      EXPECT_EQ(got.bonds[b].i, want.bonds[b].i);
+      EXPECT_EQ(got.bonds[b].j, want.bonds[b].j);
+      EXPECT_EQ(got.bonds[b].durability, want.bonds[b].durability);
+    }
+  }
+}
+
 TEST_F(RunTest, ExistingOutputIsNeverOverwritten) {
   RunOptions o;
   o.output = dir_ / "out.h5";
