@@ -7,7 +7,7 @@ set_target_properties(qusi_python PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/qusi)
 target_include_directories(qusi_python PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(qusi_python PRIVATE qusi_runner qusi_cases qusi_integrators qusi_core)
+target_link_libraries(qusi_python PRIVATE qusi_runner qusi_meshgen qusi_cases qusi_integrators qusi_core)
 qusi_target_warnings(qusi_python)
 
 # The module must load into the interpreter the tests run with.

@@ -22,11 +22,12 @@ fi
 
 "$qusi" plot "$work/sheet-wind.h5" --out "$work/sheet-wind" --times 600 --color speed --animate none
 "$qusi" plot "$work/bering-wind.h5" --out "$work/bering-wind" --times 30 --color stress \
-  --animate none
+  --shoreline h --animate none
 cp "$work/sheet-wind/snapshot-600s.png" "$out/sheet-wind-speed-600s.png"
 cp "$work/bering-wind/snapshot-30s.png" "$out/bering-wind-stress-30s.png"
 
-PYTHONPATH="$here/python" /usr/bin/python3 - "$work" "$out" <<'EOF'
+PYTHONPATH="$here/python" QUSI_CORE_DIR="${QUSI_CORE_DIR:-$(dirname "$qusi")/../python/qusi}" \
+  /usr/bin/python3 - "$work" "$out" <<'EOF'
 import sys
 import qusi
 import qusi.plot
@@ -35,6 +36,7 @@ work, out = sys.argv[1], sys.argv[2]
 with qusi.open(f"{work}/sheet-wind.h5") as run:
     qusi.plot.animate(run, out=f"{out}/sheet-wind-speed.gif", color="speed", fps=4, dpi=60)
 with qusi.open(f"{work}/bering-wind.h5") as run:
-    qusi.plot.animate(run, out=f"{out}/bering-wind-stress.gif", color="stress", fps=4, dpi=60)
+    qusi.plot.animate(run, out=f"{out}/bering-wind-stress.gif", color="stress", fps=4, dpi=60,
+                      shoreline="h")
 EOF
 ls -l "$out"

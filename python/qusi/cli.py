@@ -39,6 +39,9 @@ def _parser():
     pp.add_argument("--max-frames", type=int, default=None, metavar="N",
                     help="at most N evenly spaced frames in the animation (>= 1; default all)")
     pp.add_argument("--dpi", type=int, default=150, help="snapshot resolution (>= 50; default 150)")
+    pp.add_argument("--shoreline", default=None, choices=("c", "l", "i", "h", "f"),
+                    help="draw the GSHHG shorelines of this resolution over the elements "
+                         "(needs the compiled bindings; default none)")
     pp.add_argument("--watch", action="store_true",
                     help="follow a run that is being written: redraw its last frame to "
                          "DIR/latest.png whenever a new frame is complete, until the run ends "
@@ -96,6 +99,13 @@ def _plan(args):
         if shutil.which(ffmpeg) is None:
             raise BadInput(f"--animate mp4 needs ffmpeg ({ffmpeg!r} is not on PATH); allowed: "
                            "gif, none, or mp4 with ffmpeg installed")
+    if args.shoreline is not None:
+        from . import _core
+
+        if _core is None:
+            raise BadInput("--shoreline needs the compiled bindings qusi._core, which were not "
+                           "found (docs/python-bindings.md); allowed: no --shoreline, or build "
+                           "them")
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise BadInput(f"--out {args.out}: exists and is not a directory; allowed: a directory "
                        "(created if missing)")
@@ -145,12 +155,12 @@ def plot_command(args):
         for k in frames:
             out = os.path.join(args.out, f"snapshot-{float(run.times[k]):g}s.png")
             plot.snapshot(run, time=float(run.times[k]), color=args.color, out=out, vlim=vlim,
-                          frames_for_limits=frames, dpi=args.dpi)
+                          frames_for_limits=frames, dpi=args.dpi, shoreline=args.shoreline)
             print(out)
         if args.animate != "none":
             out = os.path.join(args.out, f"animation.{args.animate}")
             plot.animate(run, out=out, color=args.color, fps=args.fps,
-                         max_frames=args.max_frames)
+                         max_frames=args.max_frames, shoreline=args.shoreline)
             print(out)
     return EXIT_OK
 

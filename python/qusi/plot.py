@@ -315,6 +315,48 @@ class _Drawing:
         self.ax.set_ylim(lo[1] - pad, hi[1] + pad)
 
 
+SHORELINE_RESOLUTIONS = ("c", "l", "i", "h", "f")
+
+
+def shorelines(run, resolution="h", frames=None, gshhg_dir="/usr/share/gmt-gshhg"):
+    """GSHHG shorelines around the run's elements (those of frames, default the first and the
+    last), as (n, 2) arrays in the run's local projection (km). Read by the compiled bindings'
+    reader (qusi._core.gshhg_shorelines, the mesh generator's); resolution c, l, i, h or f."""
+    from . import _core, geometry
+
+    if resolution not in SHORELINE_RESOLUTIONS:
+        raise ValueError(f"shoreline resolution {resolution!r}: allowed "
+                         f"{', '.join(SHORELINE_RESOLUTIONS)}")
+    if _core is None:
+        raise RuntimeError("drawing GSHHG shorelines needs the compiled bindings qusi._core "
+                           "(docs/python-bindings.md)")
+    frames = sorted({0, run.n_frames - 1}) if frames is None else frames
+    lonlat = np.concatenate([run.outlines(k, "lonlat").reshape(-1, 2) for k in frames])
+    lonlat = lonlat[np.isfinite(lonlat).all(axis=1)]
+    lon = geometry.wrap_lon(lonlat[:, 0], run.projection.lon_deg)
+    lat = lonlat[:, 1]
+    # A margin of a tenth of the extent (at least 0.05 deg) so that shores at the edge show.
+    pad_lon = max(0.1 * (lon.max() - lon.min()), 0.05)
+    pad_lat = max(0.1 * (lat.max() - lat.min()), 0.05)
+    lines = _core.gshhg_shorelines(float(lon.min() - pad_lon), float(lon.max() + pad_lon),
+                                   float(max(lat.min() - pad_lat, -89.9)),
+                                   float(min(lat.max() + pad_lat, 89.9)), resolution, gshhg_dir)
+    out = []
+    for line in lines:
+        u = geometry.unit_from_lonlat(line[:, 0], line[:, 1])
+        out.append(run.projection.forward(u))
+    return out
+
+
+def _draw_shorelines(run, ax, resolution):
+    """The GSHHG shorelines over the elements, without moving the axis limits."""
+    lim = ax.get_xlim(), ax.get_ylim()
+    for xy in shorelines(run, resolution):
+        ax.plot(xy[:, 0], xy[:, 1], color="black", linewidth=0.6, zorder=4)
+    ax.set_xlim(*lim[0])
+    ax.set_ylim(*lim[1])
+
+
 def _check_out(out, allowed):
     ext = os.path.splitext(str(out))[1].lower().lstrip(".")
     if ext not in allowed:
@@ -324,7 +366,7 @@ def _check_out(out, allowed):
 
 
 def snapshot(run, time=None, color="speed", ax=None, out=None, vlim=None, figsize=(7.5, 6.0),
-             dpi=150, frames_for_limits=None):
+             dpi=150, frames_for_limits=None, shoreline=None):
     """Draw the elements at a time (s; the nearest frame; None: the last frame).
 
     Returns the Axes. With out, writes the figure (PNG, PDF or SVG) at dpi (>= 150 for print)
@@ -342,6 +384,8 @@ def snapshot(run, time=None, color="speed", ax=None, out=None, vlim=None, figsiz
         d = _Drawing(run, color, ax, vlim if vlim is not None else limits(run, color, [k]), k)
         d.update(k)
         d.fit(frames_for_limits if frames_for_limits is not None else [k])
+        if shoreline is not None:
+            _draw_shorelines(run, ax, shoreline)
         if out is not None:
             fig = ax.figure
             fig.tight_layout()
@@ -414,7 +458,7 @@ def _write_mp4(images, out, fps, ffmpeg):
 
 
 def animate(run, out="run.gif", color="speed", fps=8, max_frames=None, figsize=(6.4, 5.2),
-            dpi=100):
+            dpi=100, shoreline=None):
     """Write an animation of every frame (or max_frames of them): GIF through Pillow, MP4 through
     ffmpeg (H.264, yuv420p). Colour limits are fixed over the frames shown so colours compare
     across time. Returns the path."""
@@ -434,6 +478,8 @@ def animate(run, out="run.gif", color="speed", fps=8, max_frames=None, figsize=(
         try:
             d = _Drawing(run, color, ax, limits(run, color, frames), frames[-1])
             d.fit(frames)
+            if shoreline is not None:
+                _draw_shorelines(run, ax, shoreline)
             d.update(frames[0])
             fig.tight_layout()
             images = _frames_rgba(fig, d, frames)

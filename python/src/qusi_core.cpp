@@ -35,6 +35,7 @@
 #include "core/model/world_dynamics.hpp"
 #include "integrators/driver.hpp"
 #include "integrators/registry.hpp"
+#include "meshgen/gshhg.hpp"
 
 namespace py = pybind11;
 
@@ -750,6 +751,56 @@ PYBIND11_MODULE(_core, m) {
 
   m.def("integrators", &qusi::integrators::stepper_names,
         "The stepper names (qusi list integrators)");
+
+  // The GSHHG shorelines of a box, for drawing under the floes (qusi.plot): the meshgen reader's
+  // water rings of the box, each cut into its runs of shoreline sides (group >= 100; the others
+  // are box edges). Degrees, longitudes continuous within the box.
+  m.def(
+      "gshhg_shorelines",
+      [](double lon_min, double lon_max, double lat_min, double lat_max, char resolution,
+         const std::string& dir) {
+        const std::string file = qusi::meshgen::gshhg_file(dir, resolution);
+        const auto water =
+            qusi::meshgen::read_gshhg_water(file, {lon_min, lon_max, lat_min, lat_max}, 0.0);
+        std::vector<py::array_t<double>> lines;
+        const auto flush = [&](std::vector<double>& xy) {
+          if (xy.size() >= 4) {
+            py::array_t<double> a({static_cast<py::ssize_t>(xy.size() / 2), py::ssize_t{2}});
+            std::copy(xy.begin(), xy.end(), a.mutable_data());
+            lines.push_back(std::move(a));
+          }
+          xy.clear();
+        };
+        for (const auto& ring : water.rings) {
+          const std::size_t n = ring.points.size();
+          if (n < 2) continue;
+          // Start after a box edge, so that no shoreline run is split by the ring's closure.
+          std::size_t first = 0;
+          while (first < n && ring.group[first] >= 100) ++first;
+          const bool closed = first == n;  // an island inside the box: all shoreline
+          if (closed) first = 0;
+          std::vector<double> xy;
+          for (std::size_t s = 0; s < n; ++s) {
+            const std::size_t k = (first + s) % n;
+            if (ring.group[k] < 100) {
+              flush(xy);
+              continue;
+            }
+            const auto& a = ring.points[k];
+            const auto& b = ring.points[(k + 1) % n];
+            if (xy.empty()) xy.insert(xy.end(), {a.lon_deg, a.lat_deg});
+            xy.insert(xy.end(), {b.lon_deg, b.lat_deg});
+          }
+          flush(xy);
+        }
+        return lines;
+      },
+      py::arg("lon_min_deg"), py::arg("lon_max_deg"), py::arg("lat_min_deg"),
+      py::arg("lat_max_deg"), py::arg("resolution") = 'l',
+      py::arg("gshhg_dir") = std::string("/usr/share/gmt-gshhg"),
+      "GSHHG level-1 shorelines inside a box, as a list of (n, 2) arrays of lon, lat in degrees. "
+      "resolution: c, l, i, h or f; an unknown one, a missing file or a box without water is a "
+      "ValueError naming the file and the box.");
 
   py::class_<Simulation>(m, "Simulation", R"doc(
 A case built as `qusi run` builds it, stepped by the same stepper and time loop.

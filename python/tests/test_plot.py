@@ -9,6 +9,7 @@ import pytest
 from PIL import Image
 
 import qusi
+import qusi.geometry
 import qusi.plot
 
 from conftest import PYTHON_DIR
@@ -220,3 +221,49 @@ def test_cli_watch_writes_latest_png(cli, sheet_file, tmp_path):
     bad = cli(sheet_file, "--out", str(tmp_path / "x"), "--watch", "--interval", "0")
     assert bad.returncode == 2 and "--interval" in bad.stderr
     assert not os.path.exists(tmp_path / "x")
+
+
+# ---- GSHHG shorelines ------------------------------------------------------------------------
+
+def _km_between(lon1, lat1, lon2, lat2):
+    a = qusi.geometry.unit_from_lonlat(np.asarray(lon1), np.asarray(lat1))
+    b = qusi.geometry.unit_from_lonlat(np.asarray(lon2), np.asarray(lat2))
+    return 6371.0 * np.arccos(np.clip(a @ b, -1.0, 1.0))
+
+
+def test_gshhg_shorelines_pass_through_the_strait_capes():
+    """The Bering Strait's capes (their coordinates in cases/mesh/bering-strait.toml: Dezhnev
+    169.7 W 66.08 N, Prince of Wales 168.1 W 65.62 N) lie on the high-resolution shoreline to
+    within 3 km (the rounding of those coordinates to 0.01-0.02 deg is 1-2 km)."""
+    from qusi import _core
+
+    lines = _core.gshhg_shorelines(-171.0, -167.0, 65.0, 66.6, "h")
+    assert lines and all(line.shape[1] == 2 for line in lines)
+    pts = np.concatenate(lines)
+    assert (pts[:, 0] >= -171.0).all() and (pts[:, 0] <= -167.0).all()
+    assert (pts[:, 1] >= 65.0).all() and (pts[:, 1] <= 66.6).all()
+    for lon, lat in ((-169.7, 66.08), (-168.1, 65.62)):
+        assert _km_between(pts[:, 0], pts[:, 1], lon, lat).min() < 3.0
+    with pytest.raises(ValueError, match="binned_GSHHS_x"):
+        _core.gshhg_shorelines(-171.0, -167.0, 65.0, 66.6, "x")
+
+
+def test_snapshot_draws_shorelines_in_the_local_projection(work, tmp_path):
+    """A sheet off Cape Prince of Wales, its box across the Alaskan shore: the shorelines are
+    drawn as lines in the same local km as the elements, and none is drawn without the option."""
+    from conftest import run_case, sheet_variant
+
+    case = sheet_variant(work, "strait", rows="16", cols="16", centre_lon_deg="-168.3",
+                         centre_lat_deg="65.55", name='"sheet-strait"')
+    run = qusi.open(run_case(case, tmp_path / "strait.h5", "--t-end", "60"))
+    lines = qusi.plot.shorelines(run, "h")
+    assert lines
+    ax = qusi.plot.snapshot(run, color="speed", shoreline="h")
+    drawn = [l for l in ax.get_lines() if l.get_color() == "black"]
+    assert len(drawn) == len(lines)
+    np.testing.assert_allclose(drawn[0].get_xydata(), lines[0])
+    ax2 = qusi.plot.snapshot(run, color="speed")
+    assert not ax2.get_lines()
+    with pytest.raises(ValueError, match="allowed c, l, i, h, f"):
+        qusi.plot.shorelines(run, "z")
+    run.close()
