@@ -53,18 +53,39 @@ def _parser():
     return p
 
 
-def _plan(args):
-    """Everything checked before anything is written: (run, frames, out paths)."""
+def _open_run(path):
+    """The run file at path, or BadInput saying why it is not one."""
     from . import run as qrun
 
-    path = args.run
-    if not os.path.isfile(path):
-        raise BadInput(f"{path}: no such file; allowed: a run file written by qusi run (HDF5)")
     try:
-        run = qrun.open(path)
+        return qrun.open(path)
     except (qrun.NotARunFile, OSError) as e:
         raise BadInput(f"{e}; allowed: a run file written by qusi run (HDF5, format "
                        f"'qusi-run')") from None
+
+
+def _check_picture_options(args):
+    """The options of the pictures themselves, shared by snapshots and --watch."""
+    if args.dpi < 50:
+        raise BadInput(f"--dpi {args.dpi}: allowed an integer >= 50")
+    if args.shoreline is not None:
+        from . import _core
+
+        if _core is None:
+            raise BadInput("--shoreline needs the compiled bindings qusi._core, which were not "
+                           "found (docs/python-bindings.md); allowed: no --shoreline, or build "
+                           "them")
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise BadInput(f"--out {args.out}: exists and is not a directory; allowed: a directory "
+                       "(created if missing)")
+
+
+def _plan(args):
+    """Everything checked before anything is written: (run, frames, out paths)."""
+    path = args.run
+    if not os.path.isfile(path):
+        raise BadInput(f"{path}: no such file; allowed: a run file written by qusi run (HDF5)")
+    run = _open_run(path)
     if run.n_frames == 0:
         raise BadInput(f"{path}: the run has no complete frame yet; allowed: a run file with at "
                        "least one frame")
@@ -90,8 +111,6 @@ def _plan(args):
         raise BadInput(f"--fps {args.fps:g}: allowed a number > 0")
     if args.max_frames is not None and args.max_frames < 1:
         raise BadInput(f"--max-frames {args.max_frames}: allowed an integer >= 1")
-    if args.dpi < 50:
-        raise BadInput(f"--dpi {args.dpi}: allowed an integer >= 50")
     if args.animate == "mp4":
         import matplotlib
 
@@ -99,16 +118,7 @@ def _plan(args):
         if shutil.which(ffmpeg) is None:
             raise BadInput(f"--animate mp4 needs ffmpeg ({ffmpeg!r} is not on PATH); allowed: "
                            "gif, none, or mp4 with ffmpeg installed")
-    if args.shoreline is not None:
-        from . import _core
-
-        if _core is None:
-            raise BadInput("--shoreline needs the compiled bindings qusi._core, which were not "
-                           "found (docs/python-bindings.md); allowed: no --shoreline, or build "
-                           "them")
-    if os.path.exists(args.out) and not os.path.isdir(args.out):
-        raise BadInput(f"--out {args.out}: exists and is not a directory; allowed: a directory "
-                       "(created if missing)")
+    _check_picture_options(args)
     return run, frames
 
 
@@ -117,19 +127,9 @@ def watch_command(args):
 
     if not args.interval > 0 or not args.stale > 0:
         raise BadInput(f"--interval {args.interval:g}, --stale {args.stale:g}: allowed numbers > 0")
-    if args.dpi < 50:
-        raise BadInput(f"--dpi {args.dpi}: allowed an integer >= 50")
-    if os.path.exists(args.out) and not os.path.isdir(args.out):
-        raise BadInput(f"--out {args.out}: exists and is not a directory; allowed: a directory "
-                       "(created if missing)")
+    _check_picture_options(args)
     if os.path.exists(args.run):  # a file that is there already must be a run file
-        from . import run as qrun
-
-        try:
-            qrun.open(args.run).close()
-        except (qrun.NotARunFile, OSError) as e:
-            raise BadInput(f"{e}; allowed: a run file written by qusi run (HDF5, format "
-                           f"'qusi-run')") from None
+        _open_run(args.run).close()
     os.makedirs(args.out, exist_ok=True)
     out = os.path.join(args.out, "latest.png")
 
@@ -137,7 +137,8 @@ def watch_command(args):
         print(f"{out}: frame {k}, t = {float(run.times[k]):g} s", flush=True)
 
     n = plot.watch(args.run, out=out, color=args.color, interval_s=args.interval,
-                   stale_s=args.stale, dpi=args.dpi, on_update=said)
+                   stale_s=args.stale, dpi=args.dpi, on_update=said,
+                   shoreline=args.shoreline)
     if n == 0:
         raise BadInput(f"{args.run}: no frame appeared within --stale {args.stale:g} s")
     return EXIT_OK

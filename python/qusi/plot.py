@@ -493,7 +493,7 @@ def animate(run, out="run.gif", color="speed", fps=8, max_frames=None, figsize=(
 
 
 def watch(path, out="latest.png", color="speed", interval_s=2.0, stale_s=120.0,
-          max_updates=None, dpi=150, on_update=None):
+          max_updates=None, dpi=150, on_update=None, shoreline=None):
     """Follow a run while it is written: every interval_s, open the file again (qusi.open reads a
     live file as a SWMR reader, cut to its complete frames) and, when it holds a new frame, draw
     the last one to out (written under a temporary name and renamed, so a viewer never reads a
@@ -503,7 +503,7 @@ def watch(path, out="latest.png", color="speed", interval_s=2.0, stale_s=120.0,
     Stops when the run is over (the file no longer carries the open-for-write flags: its writer
     closed it), after max_updates pictures, or when no new frame came for stale_s seconds (a
     writer that was killed leaves the flags set). on_update(run, frame) is called after each
-    picture. Returns the number of pictures drawn."""
+    picture; shoreline as in snapshot. Returns the number of pictures drawn."""
     from .run import open as open_run
 
     _check_out(out, ("png", "pdf", "svg"))
@@ -522,7 +522,8 @@ def watch(path, out="latest.png", color="speed", interval_s=2.0, stale_s=120.0,
                     k = run.n_frames - 1
                     root, ext = os.path.splitext(str(out))
                     tmp = f"{root}.partial-{os.getpid()}{ext}"
-                    snapshot(run, time=float(run.times[k]), color=color, out=tmp, dpi=dpi)
+                    snapshot(run, time=float(run.times[k]), color=color, out=tmp, dpi=dpi,
+                             shoreline=shoreline)
                     os.replace(tmp, out)
                     drawn += 1
                     last_frames = run.n_frames
