@@ -14,6 +14,8 @@
 #include <vector>
 
 #include "cases/builders.hpp"
+#include "core/geom/quaternion.hpp"
+#include "core/geom/sphere.hpp"
 #include "core/model/contact_check.hpp"
 #include "core/model/element_file.hpp"
 #include "core/model/errors.hpp"
@@ -579,15 +581,28 @@ const std::vector<KeyDef>& key_defs() {
   return defs;
 }
 
+// The spatial selectors of [[elements.set]]: what an error message allows.
+constexpr std::string_view kLonRangeAllowed =
+    "[west, east] in degrees, each in [-180, 360]: the longitudes from west eastwards to east";
+constexpr std::string_view kLatRangeAllowed =
+    "[south, north] in degrees, -90 <= south <= north <= 90";
+constexpr std::string_view kPolygonAllowed =
+    "a closed ring [[lon, lat], ...] of at least 4 points in degrees (the first repeated at the "
+    "end; lon in [-180, 360], lat in [-90, 90]) within one hemisphere";
+
 // [[elements.set]] keys (their own reader: they fill an ElementSet, not the CaseConfig).
 const std::vector<CaseKey>& set_keys() {
   static const std::vector<CaseKey> keys = [] {
-    const std::string cond = "elements or group, not both";
+    const std::string cond = "elements, or any of the other selectors (all must hold)";
     const auto names = [](auto table) { return "one of " + tu::join(names_of(table)); };
     return std::vector<CaseKey>{
         {"elements.set", "elements", "array", "a non-empty array of element indices >= 0", false,
          cond},
         {"elements.set", "group", "integer", "an integer >= 0", false, cond},
+        {"elements.set", "of_kind", "name", names(element_kind_names()), false, cond},
+        {"elements.set", "lon_range_deg", "array", std::string(kLonRangeAllowed), false, cond},
+        {"elements.set", "lat_range_deg", "array", std::string(kLatRangeAllowed), false, cond},
+        {"elements.set", "lonlat_polygon_deg", "array", std::string(kPolygonAllowed), false, cond},
         {"elements.set", "kind", "name", names(element_kind_names()), false, ""},
         {"elements.set", "new_group", "integer", "an integer >= 0", false, ""},
         {"elements.set", "motion", "name", names(motion_names()), false, ""},
@@ -678,6 +693,10 @@ const BuilderInfo* find_builder(std::string_view name) {
 
 std::string format_pair(const Vec2& v) {
   return "[" + tu::format_number(v.x()) + ", " + tu::format_number(v.y()) + "]";
+}
+
+std::string format_array2(const std::array<double, 2>& v) {
+  return "[" + tu::format_number(v[0]) + ", " + tu::format_number(v[1]) + "]";
 }
 
 // ---- the reader --------------------------------------------------------------------------------
@@ -865,14 +884,25 @@ class Parser {
     const toml::node* elements = t.get("elements");
     const toml::node* group = t.get("group");
     constexpr std::string_view select_allowed =
-        "elements = [indices] or group = G (one of the two)";
-    if (elements == nullptr && group == nullptr) {
+        "elements = [indices], or any of group, of_kind, lon_range_deg, lat_range_deg, "
+        "lonlat_polygon_deg (an element is selected when it meets all of them)";
+    constexpr std::array<std::string_view, 5> selectors{"group", "of_kind", "lon_range_deg",
+                                                        "lat_range_deg", "lonlat_polygon_deg"};
+    const toml::node* first_selector = nullptr;
+    std::string_view first_selector_key;
+    for (std::string_view k : selectors) {
+      if (const toml::node* n = t.get(k); n != nullptr && first_selector == nullptr) {
+        first_selector = n;
+        first_selector_key = k;
+      }
+    }
+    if (elements == nullptr && first_selector == nullptr) {
       tu::fail(tu::with_key(s, "elements"), "missing (required: which elements the set changes)",
                select_allowed);
     }
-    if (elements != nullptr && group != nullptr) {
-      tu::fail(tu::at(tu::with_key(s, "group"), *group), "given together with 'elements'",
-               select_allowed);
+    if (elements != nullptr && first_selector != nullptr) {
+      tu::fail(tu::at(tu::with_key(s, first_selector_key), *first_selector),
+               "given together with 'elements'", select_allowed);
     }
     const auto index = [](const toml::node& n, const Site& ks, std::string_view allowed) {
       const std::int64_t v = tu::read_integer(n, ks, allowed);
@@ -894,6 +924,60 @@ class Parser {
     }
     if (group != nullptr) {
       set.group = index(*group, tu::at(tu::with_key(s, "group"), *group), "an integer >= 0");
+    }
+    if (const toml::node* n = t.get("of_kind")) {
+      const auto names = names_of(element_kind_names());
+      set.of_kind =
+          element_kind_names()[tu::read_name(*n, names, tu::with_key(s, "of_kind"))].value;
+    }
+    // A [lon, lat]-like pair of numbers, each checked against [lo0, hi0] and [lo1, hi1].
+    const auto read_pair = [](const toml::node& n, const Site& ks, std::string_view allowed,
+                              std::array<double, 4> bounds) {
+      const toml::array* a = n.as_array();
+      if (a == nullptr || a->size() != 2) {
+        tu::fail(tu::at(ks, n),
+                 a == nullptr ? "is " + std::string(tu::type_name(n)) + ", expected an array"
+                              : "has " + std::to_string(a->size()) + " entries, expected 2",
+                 allowed);
+      }
+      std::array<double, 2> v{tu::read_number(*a->get(0), ks, allowed),
+                              tu::read_number(*a->get(1), ks, allowed)};
+      for (int k = 0; k < 2; ++k) {
+        if (v[k] < bounds[2 * k] || v[k] > bounds[2 * k + 1]) {
+          tu::fail(tu::at(ks, n), tu::format_number(v[k]) + " is out of range", allowed);
+        }
+      }
+      return v;
+    };
+    if (const toml::node* n = t.get("lon_range_deg")) {
+      set.lon_range_deg = read_pair(*n, tu::with_key(s, "lon_range_deg"), kLonRangeAllowed,
+                                    {-180.0, 360.0, -180.0, 360.0});
+    }
+    if (const toml::node* n = t.get("lat_range_deg")) {
+      const Site ks = tu::with_key(s, "lat_range_deg");
+      set.lat_range_deg = read_pair(*n, ks, kLatRangeAllowed, {-90.0, 90.0, -90.0, 90.0});
+      if ((*set.lat_range_deg)[0] > (*set.lat_range_deg)[1]) {
+        tu::fail(tu::at(ks, *n), "south is north of north", kLatRangeAllowed);
+      }
+    }
+    if (const toml::node* n = t.get("lonlat_polygon_deg")) {
+      const Site ks = tu::at(tu::with_key(s, "lonlat_polygon_deg"), *n);
+      const toml::array* a = n->as_array();
+      if (a == nullptr) {
+        tu::fail(ks, "is " + std::string(tu::type_name(*n)) + ", expected an array",
+                 kPolygonAllowed);
+      }
+      for (const toml::node& p : *a) {
+        set.lonlat_polygon_deg.push_back(
+            read_pair(p, ks, kPolygonAllowed, {-180.0, 360.0, -90.0, 90.0}));
+      }
+      if (set.lonlat_polygon_deg.size() < 4) {
+        tu::fail(ks, "has " + std::to_string(set.lonlat_polygon_deg.size()) + " points",
+                 kPolygonAllowed);
+      }
+      if (set.lonlat_polygon_deg.front() != set.lonlat_polygon_deg.back()) {
+        tu::fail(ks, "is not closed (the last point is not the first)", kPolygonAllowed);
+      }
     }
     if (const toml::node* n = t.get("kind")) {
       const auto names = names_of(element_kind_names());
@@ -1040,6 +1124,23 @@ std::vector<std::pair<std::string, std::string>> CaseConfig::effective_parameter
             out.emplace_back(p + "elements", list + "]");
           }
           if (s.group) out.emplace_back(p + "group", std::to_string(*s.group));
+          if (s.of_kind) {
+            out.emplace_back(p + "of_kind",
+                             std::string(contact::variant_name(element_kind_names(), *s.of_kind)));
+          }
+          if (s.lon_range_deg) {
+            out.emplace_back(p + "lon_range_deg", format_array2(*s.lon_range_deg));
+          }
+          if (s.lat_range_deg) {
+            out.emplace_back(p + "lat_range_deg", format_array2(*s.lat_range_deg));
+          }
+          if (!s.lonlat_polygon_deg.empty()) {
+            std::string ring = "[";
+            for (std::size_t k = 0; k < s.lonlat_polygon_deg.size(); ++k) {
+              ring += (k > 0 ? ", " : "") + format_array2(s.lonlat_polygon_deg[k]);
+            }
+            out.emplace_back(p + "lonlat_polygon_deg", ring + "]");
+          }
           if (s.kind) {
             out.emplace_back(p + "kind",
                              std::string(contact::variant_name(element_kind_names(), *s.kind)));
@@ -1116,6 +1217,85 @@ std::string case_label(const CaseConfig& config) {
   return config.source.empty() ? "case '" + config.name + "'" : config.source.string();
 }
 
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// The spatial selectors of one [[elements.set]] (lon_range_deg, lat_range_deg,
+// lonlat_polygon_deg), tested on an element's centroid. The polygon's sides are great-circle
+// arcs: the ring and the point are mapped by the gnomonic projection about the ring's mean
+// direction, which takes great circles to straight lines, and tested by the crossing rule there.
+class SpatialSelector {
+ public:
+  SpatialSelector(const ElementSet& set, const Site& site) : set_(set) {
+    if (set.lonlat_polygon_deg.empty()) return;
+    Vec3 mean = Vec3::Zero();
+    std::vector<Vec3> ring;
+    for (const auto& p : set.lonlat_polygon_deg) {
+      ring.push_back(geom::unit_from_lonlat({p[0] * kDeg, p[1] * kDeg}));
+      mean += ring.back();
+    }
+    ring.pop_back();  // the repeated first point
+    centre_ = mean.normalized();
+    const geom::Mat3 enu = geom::east_north_up(centre_);
+    e1_ = enu.col(0);
+    e2_ = enu.col(1);
+    for (const Vec3& v : ring) {
+      // A vertex 90° or more from the centre has no gnomonic image: the ring is not within one
+      // hemisphere (or its mean is ill-defined), and no sensible "inside" exists.
+      if (!(v.dot(centre_) >= 1e-6)) {
+        tu::fail(tu::with_key(site, "lonlat_polygon_deg"), "is not within one hemisphere",
+                 kPolygonAllowed);
+      }
+      ring_.push_back(project(v));
+    }
+  }
+
+  bool active() const noexcept {
+    return set_.lon_range_deg || set_.lat_range_deg || !ring_.empty();
+  }
+
+  bool contains(const Vec3& u) const {
+    const geom::LonLat ll = geom::lonlat_from_unit(u);
+    const double lon = ll.lon_rad / kDeg;
+    const double lat = ll.lat_rad / kDeg;
+    if (set_.lat_range_deg && (lat < (*set_.lat_range_deg)[0] || lat > (*set_.lat_range_deg)[1])) {
+      return false;
+    }
+    if (set_.lon_range_deg) {
+      const double west = (*set_.lon_range_deg)[0];
+      const double east = (*set_.lon_range_deg)[1];
+      const double width = east - west >= 360.0 ? 360.0 : std::fmod(east - west + 720.0, 360.0);
+      if (std::fmod(lon - west + 720.0, 360.0) > width) return false;
+    }
+    if (!ring_.empty()) {
+      if (u.dot(centre_) <= 0.0) return false;
+      const Vec2 q = project(u);
+      bool inside = false;
+      for (std::size_t a = 0, b = ring_.size() - 1; a < ring_.size(); b = a++) {
+        const Vec2& pa = ring_[a];
+        const Vec2& pb = ring_[b];
+        if ((pa.y() > q.y()) != (pb.y() > q.y()) &&
+            q.x() < pb.x() + (q.y() - pb.y()) * (pa.x() - pb.x()) / (pa.y() - pb.y())) {
+          inside = !inside;
+        }
+      }
+      if (!inside) return false;
+    }
+    return true;
+  }
+
+ private:
+  Vec2 project(const Vec3& v) const {
+    const Vec3 t = v / v.dot(centre_);
+    return {t.dot(e1_), t.dot(e2_)};
+  }
+
+  const ElementSet& set_;
+  Vec3 centre_ = Vec3::UnitZ();
+  Vec3 e1_ = Vec3::UnitX();
+  Vec3 e2_ = Vec3::UnitY();
+  std::vector<Vec2> ring_;
+};
+
 }  // namespace
 
 model::ElementFile build_case_elements(const CaseConfig& config) {
@@ -1187,14 +1367,23 @@ model::WorldSpec make_world_spec(const CaseConfig& config, const model::ElementF
         }
         selected.push_back(idx);
       }
-    } else if (set.group) {
+    } else {
+      const SpatialSelector region(set, site);
       for (int e = 0; e < n; ++e) {
-        if (spec.elements[e].group == *set.group) selected.push_back(e);
+        const model::Element& el = spec.elements[e];
+        if (set.group && el.group != *set.group) continue;
+        if (set.of_kind && el.kind != *set.of_kind) continue;
+        if (!region.contains(geom::centroid_unit(el.attitude0))) continue;
+        selected.push_back(e);
       }
       if (selected.empty()) {
-        tu::fail(tu::with_key(site, "group"),
-                 "group " + std::to_string(*set.group) + " has no elements",
-                 "a group some element belongs to");
+        if (set.group && !set.of_kind && !region.active()) {
+          tu::fail(tu::with_key(site, "group"),
+                   "group " + std::to_string(*set.group) + " has no elements",
+                   "a group some element belongs to");
+        }
+        tu::fail(site, "selects no element (no element meets all of its selectors)",
+                 "selectors that some element meets; the centroids are what is tested");
       }
     }
     for (int e : selected) {

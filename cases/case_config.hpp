@@ -6,6 +6,7 @@
 // only what it changes.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -32,10 +33,21 @@ enum class ElementSource : std::uint8_t {
   builder,  ///< a named builder of the idealised cases (cases/builders.hpp)
 };
 
-/// Changes applied to selected elements after they are built: by index list or by group.
+/// Changes applied to selected elements after they are built: by index list, or by every one of
+/// the other selectors given (group, kind, a lon/lat box, a lon/lat polygon; docs/case-format.md
+/// "[[elements.set]]").
 struct ElementSet {
-  std::vector<int> elements;  ///< 0-based indices (empty: select by group)
-  std::optional<int> group;   ///< select all elements of this group
+  std::vector<int> elements;  ///< 0-based indices (empty: select by the other selectors)
+  std::optional<int> group;   ///< select the elements of this group
+  std::optional<model::ElementKind> of_kind;  ///< select the elements of this kind
+  /// Select the elements whose centroid longitude lies east of [0] and west of [1], degrees
+  /// (an interval that runs east from [0], so [170, -170] crosses the antimeridian).
+  std::optional<std::array<double, 2>> lon_range_deg;
+  /// Select the elements whose centroid latitude lies in [[0], [1]], degrees.
+  std::optional<std::array<double, 2>> lat_range_deg;
+  /// Select the elements whose centroid lies inside this closed ring of lon/lat points (degrees;
+  /// the first point repeated at the end; sides are great-circle arcs).
+  std::vector<std::array<double, 2>> lonlat_polygon_deg;
   std::optional<model::ElementKind> kind;
   std::optional<int> new_group;
   std::optional<model::Motion> motion;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <string>
@@ -1364,6 +1366,129 @@ TEST(CaseConfigLimits, ElementsOutsideAGriddedForcingBoxAreRefusedBeforeTheRun) 
   const std::string coast =
       with_lattice_at(80.0) + "[[elements.set]]\ngroup = 0\nkind = \"coast\"\n";
   EXPECT_EQ(make_world_spec(parse(coast, dir.path)).elements.size(), 4u);
+}
+
+// ---- spatial selectors of [[elements.set]] -----------------------------------------------------
+
+namespace {
+
+// Centroid longitude and latitude (degrees) of every element of a world spec, recomputed here
+// from the attitude (local +z is the centroid, eq 38-40) with the plain atan2 formulas rather
+// than the selector's own code.
+std::vector<std::array<double, 2>> centroids_deg(const model::WorldSpec& spec) {
+  std::vector<std::array<double, 2>> out;
+  for (const model::Element& e : spec.elements) {
+    const Vec3 c = e.attitude0 * Vec3::UnitZ();
+    out.push_back({std::atan2(c.y(), c.x()) * 180.0 / std::numbers::pi,
+                   std::atan2(c.z(), std::hypot(c.x(), c.y())) * 180.0 / std::numbers::pi});
+  }
+  return out;
+}
+
+// The indices of the elements a case's sets made coast elements.
+std::vector<int> coast_indices(const model::WorldSpec& spec) {
+  std::vector<int> out;
+  for (std::size_t e = 0; e < spec.elements.size(); ++e) {
+    if (spec.elements[e].kind == model::ElementKind::coast) out.push_back(static_cast<int>(e));
+  }
+  return out;
+}
+
+std::string lattice_at(double lon_deg, std::string_view sets) {
+  return minimal_with("[elements.lattice]\nrows = 6\ncols = 8\nside_m = 5000.0\ncentre_lon_deg = " +
+                      std::to_string(lon_deg) + "\ncentre_lat_deg = 72.0\n" + std::string(sets));
+}
+
+}  // namespace
+
+TEST(ElementSetSelectors, LatitudeRangeAndKindSelectByCentroid) {
+  // The lattice spans about 72 +/- 0.2 N; the northern half becomes coast, then of_kind picks
+  // only the remaining ice for a second change.
+  const CaseConfig c = parse(lattice_at(-170.0, R"([[elements.set]]
+lat_range_deg = [72.0, 90.0]
+kind = "coast"
+[[elements.set]]
+of_kind = "ice"
+new_group = 3
+)"));
+  const model::WorldSpec spec = make_world_spec(c);
+  const auto ll = centroids_deg(spec);
+  std::vector<int> expected;
+  for (std::size_t e = 0; e < ll.size(); ++e) {
+    if (ll[e][1] >= 72.0) expected.push_back(static_cast<int>(e));
+  }
+  ASSERT_GT(expected.size(), 0u);
+  ASSERT_LT(expected.size(), ll.size());
+  EXPECT_EQ(coast_indices(spec), expected);
+  for (std::size_t e = 0; e < ll.size(); ++e) {
+    EXPECT_EQ(spec.elements[e].group, ll[e][1] >= 72.0 ? 0 : 3) << "element " << e;
+  }
+}
+
+TEST(ElementSetSelectors, LongitudeRangeRunsEastAndCrossesTheAntimeridian) {
+  // A lattice centred on 180: [180, 190] is its eastern half (longitudes -180 to -170), and
+  // [170, -170] (east from 170 across 180) is all of it.
+  const CaseConfig east = parse(
+      lattice_at(180.0, "[[elements.set]]\nlon_range_deg = [180.0, 190.0]\nkind = \"coast\"\n"));
+  const model::WorldSpec spec = make_world_spec(east);
+  const auto ll = centroids_deg(spec);
+  std::vector<int> expected;
+  for (std::size_t e = 0; e < ll.size(); ++e) {
+    if (ll[e][0] < 0.0) expected.push_back(static_cast<int>(e));
+  }
+  ASSERT_GT(expected.size(), 0u);
+  ASSERT_LT(expected.size(), ll.size());
+  EXPECT_EQ(coast_indices(spec), expected);
+
+  const CaseConfig all = parse(
+      lattice_at(180.0, "[[elements.set]]\nlon_range_deg = [170.0, -170.0]\nkind = \"coast\"\n"));
+  EXPECT_EQ(coast_indices(make_world_spec(all)).size(), ll.size());
+}
+
+TEST(ElementSetSelectors, PolygonWithMeridianSidesSelectsTheElementsBetweenThem) {
+  // Meridians are great circles, so a ring with sides along -170 and -160 E (and its other
+  // sides far from the lattice) selects exactly the elements east of -170.
+  const CaseConfig c = parse(lattice_at(-170.0, R"([[elements.set]]
+lonlat_polygon_deg = [[-170.0, 60.0], [-160.0, 60.0], [-160.0, 80.0], [-170.0, 80.0], [-170.0, 60.0]]
+kind = "coast"
+)"));
+  const model::WorldSpec spec = make_world_spec(c);
+  const auto ll = centroids_deg(spec);
+  std::vector<int> expected;
+  for (std::size_t e = 0; e < ll.size(); ++e) {
+    if (ll[e][0] > -170.0) expected.push_back(static_cast<int>(e));
+  }
+  ASSERT_GT(expected.size(), 0u);
+  ASSERT_LT(expected.size(), ll.size());
+  EXPECT_EQ(coast_indices(spec), expected);
+}
+
+TEST(ElementSetSelectors, BadSelectorsAreRefusedWithTheirKey) {
+  std::string m = parse_error(
+      minimal_with("[[elements.set]]\nelements = [0]\nof_kind = \"ice\"\nkind = \"coast\"\n"));
+  EXPECT_HAS(m, "key 'of_kind': given together with 'elements'");
+  m = parse_error(minimal_with("[[elements.set]]\nlat_range_deg = [80.0, 70.0]\nbond = false\n"));
+  EXPECT_HAS(m, "key 'lat_range_deg': south is north of north");
+  m = parse_error(minimal_with("[[elements.set]]\nlon_range_deg = [-200.0, 0.0]\nbond = false\n"));
+  EXPECT_HAS(m, "key 'lon_range_deg': -200 is out of range");
+  m =
+      parse_error(minimal_with("[[elements.set]]\nlonlat_polygon_deg = [[0.0, 0.0], [1.0, 0.0], "
+                               "[1.0, 1.0]]\nbond = false\n"));
+  EXPECT_HAS(m, "key 'lonlat_polygon_deg': has 3 points");
+  m =
+      parse_error(minimal_with("[[elements.set]]\nlonlat_polygon_deg = [[0.0, 0.0], [1.0, 0.0], "
+                               "[1.0, 1.0], [0.0, 1.0]]\nbond = false\n"));
+  EXPECT_HAS(m, "is not closed");
+  // Three points 120 degrees apart on the equator: no hemisphere holds the ring.
+  const CaseConfig wide = parse(lattice_at(-170.0, R"([[elements.set]]
+lonlat_polygon_deg = [[0.0, 0.0], [120.0, 0.0], [240.0, 0.0], [0.0, 0.0]]
+bond = false
+)"));
+  EXPECT_HAS(input_error_of([&] { make_world_spec(wide); }), "is not within one hemisphere");
+  const CaseConfig none =
+      parse(lattice_at(-170.0, "[[elements.set]]\nlat_range_deg = [80.0, 90.0]\nbond = false\n"));
+  EXPECT_HAS(input_error_of([&] { make_world_spec(none); }),
+             "[[elements.set]] 0: selects no element");
 }
 
 }  // namespace
