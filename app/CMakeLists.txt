@@ -5,7 +5,7 @@ qusi_library(qusi_runner
   DEPS qusi_verification qusi_cases qusi_integrators qusi_core)
 
 add_executable(qusi main.cpp commands.cpp cmd_check_elements.cpp cmd_run.cpp cmd_list.cpp cmd_audit.cpp cmd_mesh.cpp
-               cmd_suite.cpp cmd_compare.cpp cmd_plot.cpp)
+               cmd_suite.cpp cmd_compare.cpp cmd_plot.cpp cmd_diagnose.cpp)
 target_include_directories(qusi PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(qusi PRIVATE qusi_runner qusi_verification qusi_meshgen qusi_reports
                                    nlohmann_json::nlohmann_json CLI11::CLI11)

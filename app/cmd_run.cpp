@@ -107,6 +107,12 @@ void register_run(CLI::App& app, Commands& commands) {
                     << " s (at the start " << s.dt_limit_s << " s)";
         }
         std::cout << "\n";
+        if (!s.diagnostics.empty()) {
+          std::cout << "  diagnostics (" << s.output.string() << ":/diagnostics):";
+          for (const auto& [name, value] : s.diagnostics)
+            std::cout << " " << name << " = " << value;
+          std::cout << "\n";
+        }
       }
       for (const std::string& w : s.warnings) std::cerr << "qusi: warning: " << w << "\n";
       if (s.interrupted) {

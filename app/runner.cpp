@@ -443,6 +443,15 @@ RunSummary run_case(const cases::CaseConfig& config_in, const RunOptions& option
     writer->write_events(world);
     writer->flush();
     summary.frames = writer->frames();
+    // The diagnostics read the finished file and write their own group into it, so the writer
+    // closes it first.
+    writer.reset();
+    if (config.arch.enabled) {
+      summary.diagnostics =
+          cases::analyse_arch_run(summary.output, config.arch, config.params.planet.radius_m,
+                                  config.source.string())
+              .scalars();
+    }
   }
   summary.bonds_final = static_cast<int>(world.bonds().size());
   check_summary(checks, summary);

@@ -8,6 +8,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cases/case_config.hpp"
@@ -72,6 +73,9 @@ struct RunSummary {
   /// the run was stopped before t_end by a check.
   bool checks_failed = false;
   std::string stop_reason;
+  /// Named scalar results of the case's diagnostics, in a fixed order; empty when the case has
+  /// none ([diagnostics.arch]: ArchSummary::scalars, cases/arch_diagnostics.hpp).
+  std::vector<std::pair<std::string, double>> diagnostics;
 };
 
 /// The scale the budget residual is measured against: the largest of |E(0)|, |E(t_end)|, the

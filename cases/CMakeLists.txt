@@ -11,7 +11,7 @@ add_custom_command(
 
 # Builders of element sets and named cases, and the case-file reader.
 qusi_library(qusi_cases
-  SOURCES lattice.cpp builders.cpp case_config.cpp case_library.cpp ${QUSI_CASES_EMBED}
+  SOURCES lattice.cpp builders.cpp case_config.cpp arch_diagnostics.cpp case_library.cpp ${QUSI_CASES_EMBED}
   DEPS qusi_core
   PRIVATE_DEPS tomlplusplus::tomlplusplus)
 target_compile_definitions(qusi_cases PRIVATE QUSI_CASES_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -237,6 +237,56 @@ struct Defs {
         [ref](CaseConfig& c) { return ref(c); });
   }
 
+  /// `count` lon/lat points in degrees: one [lon, lat] pair (count 1) or an array of `count`
+  /// pairs; lon in [-180, 360], lat in [-90, 90].
+  KeyDef& lonlat(std::string_view key, std::size_t count,
+                 std::function<std::span<std::array<double, 2>>(CaseConfig&)> ref) {
+    const std::string allowed =
+        count == 1 ? "[lon, lat] in degrees, lon in [-180, 360], lat in [-90, 90]"
+                   : "an array of " + std::to_string(count) +
+                         " [lon, lat] pairs in degrees, lon in [-180, 360], lat in [-90, 90]";
+    return add(
+        key, "array", allowed,
+        [count, ref, allowed](CaseConfig& c, const toml::node& n, const Site& s) {
+          const auto pair = [&](const toml::node& p) {
+            const toml::array* a = p.as_array();
+            if (a == nullptr || a->size() != 2)
+              tu::fail(tu::at(s, p), "is not a [lon, lat] pair", allowed);
+            const double lon = tu::read_number(*a->get(0), s, allowed);
+            const double lat = tu::read_number(*a->get(1), s, allowed);
+            if (lon < -180.0 || lon > 360.0 || lat < -90.0 || lat > 90.0) {
+              tu::fail(tu::at(s, p),
+                       "[" + tu::format_number(lon) + ", " + tu::format_number(lat) +
+                           "] is out of range",
+                       allowed);
+            }
+            return std::array<double, 2>{lon, lat};
+          };
+          const std::span<std::array<double, 2>> out = ref(c);
+          if (count == 1) {
+            out[0] = pair(n);
+            return;
+          }
+          const toml::array* a = n.as_array();
+          if (a == nullptr || a->size() != count) {
+            tu::fail(
+                tu::at(s, n),
+                a == nullptr ? "is not an array" : "has " + std::to_string(a->size()) + " entries",
+                allowed);
+          }
+          for (std::size_t k = 0; k < count; ++k) out[k] = pair(*a->get(k));
+        },
+        [ref, count](CaseConfig& c) {
+          const std::span<std::array<double, 2>> v = ref(c);
+          std::string text = count == 1 ? "" : "[";
+          for (std::size_t k = 0; k < count; ++k) {
+            text += (k > 0 ? ", [" : "[") + tu::format_number(v[k][0]) + ", " +
+                    tu::format_number(v[k][1]) + "]";
+          }
+          return count == 1 ? text : text + "]";
+        });
+  }
+
   /// A path to an existing file, relative to the case file's folder.
   KeyDef& input_path(std::string_view key, std::string allowed,
                      std::function<std::filesystem::path&(CaseConfig&)> ref) {
@@ -573,6 +623,29 @@ std::vector<KeyDef> make_defs() {
   forcing_keys(d, "wind", &CaseConfig::wind);
   forcing_keys(d, "ocean", &CaseConfig::ocean);
   forcing_keys(d, "slope", &CaseConfig::slope);
+
+  // cases/arch_diagnostics.hpp; the keys apply (and the required ones are required) only when
+  // the table is given.
+  d.begin("diagnostics.arch");
+  d.condition = "a [diagnostics.arch] table";
+  d.applies = [](const C& c) { return c.arch.enabled; };
+  d.lonlat("section_lonlat_deg", 2, [](C& c) {
+     return std::span<std::array<double, 2>>(c.arch.section_lonlat_deg);
+   }).info.required = true;
+  d.lonlat("downstream_lonlat_deg", 1, [](C& c) {
+     return std::span<std::array<double, 2>>(&c.arch.downstream_lonlat_deg, 1);
+   }).info.required = true;
+  d.number("flux_threshold_m2_s", kPositive,
+           [](C& c) -> double& { return c.arch.flux_threshold_m2_s; });
+  d.number("window_s", kPositive, [](C& c) -> double& { return c.arch.window_s; });
+  d.number("min_duration_s", kNonNegative, [](C& c) -> double& { return c.arch.min_duration_s; });
+  d.number("stationary_speed_m_s", kPositive,
+           [](C& c) -> double& { return c.arch.stationary_speed_m_s; });
+  d.number("corridor_half_width_m", kNonNegative,
+           [](C& c) -> double& { return c.arch.corridor_half_width_m; });
+  d.number("upstream_extent_m", kPositive,
+           [](C& c) -> double& { return c.arch.upstream_extent_m; });
+  d.integer<int>("bins", 1, 1000, [](C& c) -> int& { return c.arch.bins; });
   return std::move(d.list);
 }
 
@@ -654,6 +727,8 @@ const std::vector<TableDef>& table_defs() {
       {"forcing.wind", {}, Special::forcing},
       {"forcing.ocean", {}, Special::forcing},
       {"forcing.slope", {}, Special::forcing},
+      {"diagnostics", {"arch"}},
+      {"diagnostics.arch", {}},
   };
   return tables;
 }
@@ -761,6 +836,7 @@ class Parser {
       default:
         break;
     }
+    if (def.path == "diagnostics.arch") c_.arch.enabled = t != nullptr;
     read_keys(def, t, site);
     if (def.path == "elements.lattice" && c_.elements.source == ElementSource::lattice) {
       check_lattice_size(site);

@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "cases/arch_diagnostics.hpp"
 #include "cases/lattice.hpp"
 #include "contact/registry.hpp"
 #include "core/model/element.hpp"
@@ -120,6 +121,9 @@ struct CaseConfig {
   model::FieldConfig wind = zero_field("wind", model::FieldQuantity::velocity);
   model::FieldConfig ocean = zero_field("ocean", model::FieldQuantity::velocity);
   model::FieldConfig slope = zero_field("slope", model::FieldQuantity::slope);
+  /// [diagnostics.arch]: the strait's ice-arch diagnostics, computed after the run
+  /// (cases/arch_diagnostics.hpp); enabled when the table is given.
+  ArchDiagnosticsConfig arch;
 
   /// Every parameter in force, flattened to "section.key" = value strings (written to /params),
   /// in a fixed order: the case file's tables in the order of docs/case-format.md, each table's

@@ -797,6 +797,15 @@ bool Group::exists(std::string_view path) const {
   return link_resolves(id_.get(), path);
 }
 
+void Group::remove(std::string_view path) {
+  silence_hdf5();
+  const std::string full = child_path(path);
+  const Where w{file_, full};
+  if (!link_resolves(id_.get(), path)) fail(w, "does not exist");
+  const std::string p(path);
+  check(H5Ldelete(id_.get(), p.c_str(), H5P_DEFAULT), w, "cannot unlink");
+}
+
 Group Group::create_group(std::string_view path) {
   silence_hdf5();
   const std::string full = child_path(path);

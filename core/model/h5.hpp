@@ -202,6 +202,9 @@ class Group : public Object {
   /// Whether a link of that path resolves to an object. Never throws for missing intermediate
   /// groups (or for intermediate components that are datasets): the answer is then false.
   bool exists(std::string_view path) const;
+  /// Unlink the object at that path (a group with everything in it); the space it took is not
+  /// reclaimed (HDF5 does not shrink files). A missing path is an error.
+  void remove(std::string_view path);
 
   /// Create a group and any missing intermediate groups; an existing group of that path is an
   /// error. require_group opens it if it exists and creates it otherwise.
