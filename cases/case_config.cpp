@@ -620,10 +620,6 @@ std::vector<KeyDef> make_defs() {
   d.number("damping_rate_per_s", kNonNegative,
            [](C& c) -> double& { return c.params.control.damping_rate_per_s; });
 
-  forcing_keys(d, "wind", &CaseConfig::wind);
-  forcing_keys(d, "ocean", &CaseConfig::ocean);
-  forcing_keys(d, "slope", &CaseConfig::slope);
-
   // cases/arch_diagnostics.hpp; the keys apply (and the required ones are required) only when
   // the table is given.
   d.begin("diagnostics.arch");
@@ -646,6 +642,11 @@ std::vector<KeyDef> make_defs() {
   d.number("upstream_extent_m", kPositive,
            [](C& c) -> double& { return c.arch.upstream_extent_m; });
   d.integer<int>("bins", 1, 1000, [](C& c) -> int& { return c.arch.bins; });
+
+  forcing_keys(d, "wind", &CaseConfig::wind);
+  forcing_keys(d, "ocean", &CaseConfig::ocean);
+  forcing_keys(d, "slope", &CaseConfig::slope);
+
   return std::move(d.list);
 }
 
@@ -723,12 +724,12 @@ const std::vector<TableDef>& table_defs() {
       {"coast", {"strength"}},
       {"coast.strength", {}},
       {"control", {}},
+      {"diagnostics", {"arch"}},
+      {"diagnostics.arch", {}},
       {"forcing", {"wind", "ocean", "slope"}},
       {"forcing.wind", {}, Special::forcing},
       {"forcing.ocean", {}, Special::forcing},
       {"forcing.slope", {}, Special::forcing},
-      {"diagnostics", {"arch"}},
-      {"diagnostics.arch", {}},
   };
   return tables;
 }

@@ -1,4 +1,5 @@
 """python -m qusi plot RUN.h5 --out DIR [--times T1,T2,...] [--color FIELD] [--animate gif|mp4|none]
+python -m qusi arch RUN.h5 --out DIR [--times T1,T2,...] [--shoreline RES]
 
 Writes DIR/snapshot-<t>s.png for each time (default: the first and the last frame; all with the
 same colour limits and axes) and DIR/animation.gif or .mp4. Exit codes as qusi's
@@ -50,6 +51,19 @@ def _parser():
                     help="--watch: seconds between looks at the file (> 0; default 2)")
     pp.add_argument("--stale", type=float, default=120.0, metavar="S",
                     help="--watch: stop after S seconds without a new frame (> 0; default 120)")
+    pa = sub.add_parser("arch", help="the ice-arch pictures and summary of a run file",
+                        description="From RUN.h5:/diagnostics/arch (docs/arch-diagnostics.md): "
+                        "DIR/arch-flux.png, arch-position.png, arch-speed-<t>s.png and "
+                        "arch-damage-<t>s.png at each time, arch-speed.gif and arch.md. Exit "
+                        "codes: 0 ok, 1 internal error, 2 bad input (nothing written).")
+    pa.add_argument("run", metavar="RUN.h5", help="run file of a case with [diagnostics.arch]")
+    pa.add_argument("--out", required=True, metavar="DIR", help="output directory (created)")
+    pa.add_argument("--times", metavar="T1,T2,...",
+                    help="snapshot and edge-profile times in s (default: the start, a third, two "
+                    "thirds and the end of the run)")
+    pa.add_argument("--shoreline", default="i", choices=("none", "c", "l", "i", "h", "f"),
+                    help="GSHHG shoreline resolution drawn over the floes (default i)")
+    pa.add_argument("--no-animation", action="store_true", help="no GIF")
     return p
 
 
@@ -166,16 +180,40 @@ def plot_command(args):
     return EXIT_OK
 
 
+def arch_command(args):
+    from . import arch
+
+    run = _open_run(args.run)
+    with run:
+        try:
+            arch.read(run)
+        except arch.NoArchDiagnostics as e:
+            raise BadInput(str(e)) from None
+    times = None
+    if args.times:
+        try:
+            times = [float(x) for x in args.times.split(",")]
+        except ValueError:
+            raise BadInput(f"--times {args.times!r}: allowed: comma-separated times in s") from None
+    shoreline = None if args.shoreline == "none" else args.shoreline
+    for p in arch.report(args.run, args.out, times=times, shoreline=shoreline,
+                         animate=not args.no_animation):
+        print(p)
+    return EXIT_OK
+
+
 def main(argv=None):
     parser = _parser()
     args = parser.parse_args(argv)  # bad options: argparse prints usage and exits with 2
     try:
         if args.command == "plot":
             return plot_command(args)
+        if args.command == "arch":
+            return arch_command(args)
     except BadInput as e:
-        sys.stderr.write(f"qusi plot: error: {e}\n")
+        sys.stderr.write(f"qusi {args.command}: error: {e}\n")
         return EXIT_BAD_INPUT
     except Exception as e:  # noqa: BLE001 - an unexpected failure is an internal error
-        sys.stderr.write(f"qusi plot: internal error: {type(e).__name__}: {e}\n")
+        sys.stderr.write(f"qusi {args.command}: internal error: {type(e).__name__}: {e}\n")
         return EXIT_INTERNAL
     return EXIT_INTERNAL

@@ -81,6 +81,34 @@ TEST(ArchSection, DegenerateSectionsAreRefusedNamingTheKey) {
              "key 'downstream_lonlat_deg': the point lies on the section's great circle");
 }
 
+TEST(ArchSection, CaseKeysAreCheckedWhereTheTableIsGiven) {
+  const std::string head =
+      "[case]\nname = \"a\"\n[time]\ndt_s = 1.0\nt_end_s = 2.0\n[elements]\n"
+      "source = \"lattice\"\n";
+  EXPECT_FALSE(parse_case_file(head, "a.toml", {}).arch.enabled);
+  const auto error = [&](const std::string& table) {
+    return qusi::testing::input_error_of(
+        [&] { parse_case_file(head + "[diagnostics.arch]\n" + table, "a.toml", {}); });
+  };
+  EXPECT_HAS(error("downstream_lonlat_deg = [0.0, -1.0]\n"),
+             "[diagnostics.arch]: key 'section_lonlat_deg': missing (required)");
+  EXPECT_HAS(error("section_lonlat_deg = [[0.0, 0.0]]\ndownstream_lonlat_deg = [0.0, -1.0]\n"),
+             "key 'section_lonlat_deg': has 1 entries; allowed: an array of 2 [lon, lat] pairs");
+  EXPECT_HAS(error("section_lonlat_deg = [[0.0, 0.0], [1.0, 95.0]]\n"
+                   "downstream_lonlat_deg = [0.0, -1.0]\n"),
+             "[1, 95] is out of range");
+  EXPECT_HAS(error("section_lonlat_deg = [[0.0, 0.0], [1.0, 0.0]]\n"
+                   "downstream_lonlat_deg = [0.0, -1.0]\nbins = 0\n"),
+             "key 'bins': 0 is out of range; allowed: an integer in [1, 1000]");
+  const CaseConfig ok = parse_case_file(head +
+                                            "[diagnostics.arch]\nsection_lonlat_deg = [[0.0, 0.0], "
+                                            "[1.0, 0.0]]\ndownstream_lonlat_deg = [0.5, -1.0]\n",
+                                        "a.toml", {});
+  EXPECT_TRUE(ok.arch.enabled);
+  EXPECT_EQ(ok.arch.section_lonlat_deg[1][0], 1.0);
+  EXPECT_EQ(ok.arch.downstream_lonlat_deg[1], -1.0);
+}
+
 TEST(ArchFormation, FlowThatStopsFormsAnArchAtTheEndOfTheLastHighWindow) {
   // Hourly samples; 100 m2/s until 10 h, then nothing. With a 6 h window the averaged flux is
   // 100 (10 h - (t - 6 h)) / 6 h after 10 h, below 10 m2/s from t > 15.4 h: the last sample at
@@ -135,8 +163,8 @@ TEST(ArchEdge, TheWalkStopsAtTheFirstMovingElement) {
 
 // 6 rows of 8 unbonded hexagons (1 km sides) centred at 0.1 N on the prime meridian; the
 // southern three rows start south at 1 m/s, the northern three at rest. No drag (the water at
-// rest would brake them), no Coriolis, so every moving centroid follows its meridian at 1 m/s and crosses the equator at
-// t = R lat / (1 m/s); the pack at rest stays.
+// rest would brake them), no Coriolis, so every moving centroid follows its meridian at 1 m/s and
+// crosses the equator at t = R lat / (1 m/s); the pack at rest stays.
 constexpr const char* kCase = R"(
 [case]
 name = "arch-kinematics"

@@ -1244,6 +1244,9 @@ TEST(CaseFormatDoc, DefaultsAreTheCodesDefaults) {
   configs.push_back(
       parse("[case]\nname = \"x\"\n[time]\ndt_s = 1.0\nt_end_s = 2.0\n[elements]\n"
             "source = \"builder\"\nbuilder = \"hexagon-row\"\n"));
+  configs.push_back(
+      parse(minimal_with("[diagnostics.arch]\nsection_lonlat_deg = [[0.0, 1.0], "
+                         "[1.0, 1.0]]\ndownstream_lonlat_deg = [0.5, 0.0]\n")));
   std::map<std::string, std::string> merged;  // the first config that lists a key wins
   for (const CaseConfig& c : configs) {
     for (const auto& [k, v] : as_map(c)) merged.emplace(k, v);
