@@ -47,13 +47,14 @@ StraitFrame make_strait_frame(const ArchDiagnosticsConfig& config, double radius
                      "section's great circle; allowed: a point on the downstream side of it");
   }
   f.upstream = side > 0 ? -1.0 : 1.0;
-  f.origin = (f.a + f.b).normalized();
+  f.origin = config.axis_origin_given ? unit_of(config.axis_origin_lonlat_deg)
+                                      : Vec3((f.a + f.b).normalized());
   // The axis: the tangent at O towards the downstream point (its component normal to O).
   const Vec3 t = d - d.dot(f.origin) * f.origin;
   if (t.norm() < 1e-9) {
     throw InputError(where +
                      ": [diagnostics.arch]: key 'downstream_lonlat_deg': the point is the "
-                     "section's midpoint; allowed: a point away from the section");
+                     "axis origin (or antipodal to it); allowed: a point away from it");
   }
   f.along = t.normalized();
   f.across = f.origin.cross(f.along);
@@ -409,6 +410,9 @@ ArchSummary analyse_arch_run(const std::filesystem::path& run_file,
   g.write_attribute("corridor_half_width_m", half_width);
   g.write_attribute("upstream_extent_m", config.upstream_extent_m);
   g.write_attribute("section_length_m", sf.section_length_m);
+  const geom::LonLat o = geom::lonlat_from_unit(sf.origin);
+  const std::array<double, 2> origin{o.lon_rad / kDeg, o.lat_rad / kDeg};
+  g.write_attribute("axis_origin_lonlat_deg", std::span<const double>(origin));
   g.write_attribute("comment", "docs/arch-diagnostics.md");
   file.close();
   return out;

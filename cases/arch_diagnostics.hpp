@@ -34,6 +34,11 @@ struct ArchDiagnosticsConfig {
   /// A point on the downstream side (lon, lat in degrees): flux from the other side towards it
   /// is positive, and the strait axis runs from the section's midpoint towards it.
   std::array<double, 2> downstream_lonlat_deg{};
+  /// The origin of the strait axis, s = w = 0 (lon, lat in degrees): where the arch position is
+  /// measured from (e.g. the narrows when the section is upstream of them). Not given: the
+  /// section's midpoint.
+  bool axis_origin_given = false;
+  std::array<double, 2> axis_origin_lonlat_deg{};
   /// An arch has formed when the flux averaged over window_s falls below this and stays below
   /// it to the end. 1 km² per day: a 4 km element's area crosses in two weeks, while the free
   /// drift of a pack across an 85 km strait at 0.3 m/s moves 2,200 km² per day.
@@ -54,7 +59,8 @@ struct ArchDiagnosticsConfig {
   int bins = 9;  ///< bins across the corridor for the edge profile (the arch's shape)
 };
 
-/// The section and the strait frame: gnomonic coordinates about the section's midpoint O, s
+/// The section and the strait frame: gnomonic coordinates about the axis origin O (the
+/// section's midpoint unless the case gives another), s
 /// along the axis (positive downstream) and w across it (positive to the left of the axis seen
 /// from above), in metres on the tangent plane at O (at 100 km from O the gnomonic stretch
 /// tan θ / θ − 1 is 8e-5, so these are great-circle distances to that accuracy).
@@ -62,7 +68,7 @@ struct StraitFrame {
   Vec3 a, b;            ///< section ends, unit vectors
   Vec3 normal;          ///< unit normal of the section's great-circle plane, a × b normalised
   double upstream = 1;  ///< sign of normal · p on the upstream side
-  Vec3 origin;          ///< section midpoint O, unit
+  Vec3 origin;          ///< axis origin O, unit
   Vec3 along;           ///< unit tangent at O towards the downstream point
   Vec3 across;          ///< unit tangent at O, origin × along (left of the axis)
   double radius_m = 0;

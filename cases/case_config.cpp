@@ -129,6 +129,44 @@ std::string display_path(const std::filesystem::path& p, const std::filesystem::
   return rel.empty() ? p.generic_string() : rel.generic_string();
 }
 
+std::string format_array2(const std::array<double, 2>& v) {
+  return "[" + tu::format_number(v[0]) + ", " + tu::format_number(v[1]) + "]";
+}
+
+std::string lonlat_allowed(std::size_t count) {
+  const std::string range = "in degrees, lon in [-180, 360], lat in [-90, 90]";
+  return count == 1 ? "[lon, lat] " + range
+                    : "an array of " + std::to_string(count) + " [lon, lat] pairs " + range;
+}
+
+// out.size() lon/lat points: one [lon, lat] pair for a span of one, else an array of pairs.
+void read_lonlat_points(const toml::node& n, const Site& s, std::span<std::array<double, 2>> out) {
+  const std::string allowed = lonlat_allowed(out.size());
+  const auto pair = [&](const toml::node& p) {
+    const toml::array* a = p.as_array();
+    if (a == nullptr || a->size() != 2) tu::fail(tu::at(s, p), "is not a [lon, lat] pair", allowed);
+    const double lon = tu::read_number(*a->get(0), s, allowed);
+    const double lat = tu::read_number(*a->get(1), s, allowed);
+    if (lon < -180.0 || lon > 360.0 || lat < -90.0 || lat > 90.0) {
+      tu::fail(tu::at(s, p),
+               "[" + tu::format_number(lon) + ", " + tu::format_number(lat) + "] is out of range",
+               allowed);
+    }
+    return std::array<double, 2>{lon, lat};
+  };
+  if (out.size() == 1) {
+    out[0] = pair(n);
+    return;
+  }
+  const toml::array* a = n.as_array();
+  if (a == nullptr || a->size() != out.size()) {
+    tu::fail(tu::at(s, n),
+             a == nullptr ? "is not an array" : "has " + std::to_string(a->size()) + " entries",
+             allowed);
+  }
+  for (std::size_t k = 0; k < out.size(); ++k) out[k] = pair(*a->get(k));
+}
+
 // Appends definitions for one table at a time; `table`, `condition` and `applies` hold for every
 // key added until they are changed.
 struct Defs {
@@ -241,49 +279,17 @@ struct Defs {
   /// pairs; lon in [-180, 360], lat in [-90, 90].
   KeyDef& lonlat(std::string_view key, std::size_t count,
                  std::function<std::span<std::array<double, 2>>(CaseConfig&)> ref) {
-    const std::string allowed =
-        count == 1 ? "[lon, lat] in degrees, lon in [-180, 360], lat in [-90, 90]"
-                   : "an array of " + std::to_string(count) +
-                         " [lon, lat] pairs in degrees, lon in [-180, 360], lat in [-90, 90]";
     return add(
-        key, "array", allowed,
-        [count, ref, allowed](CaseConfig& c, const toml::node& n, const Site& s) {
-          const auto pair = [&](const toml::node& p) {
-            const toml::array* a = p.as_array();
-            if (a == nullptr || a->size() != 2)
-              tu::fail(tu::at(s, p), "is not a [lon, lat] pair", allowed);
-            const double lon = tu::read_number(*a->get(0), s, allowed);
-            const double lat = tu::read_number(*a->get(1), s, allowed);
-            if (lon < -180.0 || lon > 360.0 || lat < -90.0 || lat > 90.0) {
-              tu::fail(tu::at(s, p),
-                       "[" + tu::format_number(lon) + ", " + tu::format_number(lat) +
-                           "] is out of range",
-                       allowed);
-            }
-            return std::array<double, 2>{lon, lat};
-          };
-          const std::span<std::array<double, 2>> out = ref(c);
-          if (count == 1) {
-            out[0] = pair(n);
-            return;
-          }
-          const toml::array* a = n.as_array();
-          if (a == nullptr || a->size() != count) {
-            tu::fail(
-                tu::at(s, n),
-                a == nullptr ? "is not an array" : "has " + std::to_string(a->size()) + " entries",
-                allowed);
-          }
-          for (std::size_t k = 0; k < count; ++k) out[k] = pair(*a->get(k));
+        key, "array", lonlat_allowed(count),
+        [ref](CaseConfig& c, const toml::node& n, const Site& s) {
+          read_lonlat_points(n, s, ref(c));
         },
         [ref, count](CaseConfig& c) {
           const std::span<std::array<double, 2>> v = ref(c);
-          std::string text = count == 1 ? "" : "[";
-          for (std::size_t k = 0; k < count; ++k) {
-            text += (k > 0 ? ", [" : "[") + tu::format_number(v[k][0]) + ", " +
-                    tu::format_number(v[k][1]) + "]";
-          }
-          return count == 1 ? text : text + "]";
+          if (count == 1) return format_array2(v[0]);
+          std::string text = "[";
+          for (std::size_t k = 0; k < count; ++k) text += (k > 0 ? ", " : "") + format_array2(v[k]);
+          return text + "]";
         });
   }
 
@@ -631,6 +637,19 @@ std::vector<KeyDef> make_defs() {
   d.lonlat("downstream_lonlat_deg", 1, [](C& c) {
      return std::span<std::array<double, 2>>(&c.arch.downstream_lonlat_deg, 1);
    }).info.required = true;
+  d.add(
+      "axis_origin_lonlat_deg", "array",
+      "[lon, lat] in degrees, lon in [-180, 360], lat in [-90, 90]",
+      [](C& c, const toml::node& n, const Site& s) {
+        std::array<double, 2> v{};
+        read_lonlat_points(n, s, std::span<std::array<double, 2>>(&v, 1));
+        c.arch.axis_origin_lonlat_deg = v;
+        c.arch.axis_origin_given = true;
+      },
+      [](C& c) {
+        if (c.arch.axis_origin_given) return format_array2(c.arch.axis_origin_lonlat_deg);
+        return std::string("(the section's midpoint)");
+      });
   d.number("flux_threshold_m2_s", kPositive,
            [](C& c) -> double& { return c.arch.flux_threshold_m2_s; });
   d.number("window_s", kPositive, [](C& c) -> double& { return c.arch.window_s; });
@@ -769,10 +788,6 @@ const BuilderInfo* find_builder(std::string_view name) {
 
 std::string format_pair(const Vec2& v) {
   return "[" + tu::format_number(v.x()) + ", " + tu::format_number(v.y()) + "]";
-}
-
-std::string format_array2(const std::array<double, 2>& v) {
-  return "[" + tu::format_number(v[0]) + ", " + tu::format_number(v[1]) + "]";
 }
 
 // ---- the reader --------------------------------------------------------------------------------

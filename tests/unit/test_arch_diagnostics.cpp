@@ -70,6 +70,17 @@ TEST(ArchSection, StraitCoordinatesAreDistancesAlongAndAcrossTheAxis) {
   EXPECT_NEAR(east.y(), kR * std::tan(0.3 * kDeg), 1e-6);
 }
 
+TEST(ArchSection, AnAxisOriginMovesWhereTheArchIsMeasuredFromButNotTheSection) {
+  ArchDiagnosticsConfig c = equator_section();
+  c.axis_origin_given = true;
+  c.axis_origin_lonlat_deg = {0.0, 0.5};  // 0.5 deg north of the section
+  const StraitFrame f = make_strait_frame(c, kR, "test");
+  EXPECT_NEAR(strait_coordinates(f, at(0.0, 0.0)).x(), kR * std::tan(0.5 * kDeg), 1e-6);
+  EXPECT_NEAR(strait_coordinates(f, at(0.0, 0.5)).x(), 0.0, 1e-6);
+  EXPECT_EQ(section_crossing(f, at(0.2, 0.01), at(0.2, -0.01)), 1);  // still the equator
+  EXPECT_EQ(section_crossing(f, at(0.2, 0.51), at(0.2, 0.49)), 0);
+}
+
 TEST(ArchSection, DegenerateSectionsAreRefusedNamingTheKey) {
   ArchDiagnosticsConfig c = equator_section();
   c.section_lonlat_deg[1] = c.section_lonlat_deg[0];
