@@ -1,6 +1,6 @@
 # Writes OUT: a C++ table of every case file below SRC (embedded as raw strings).
 file(GLOB_RECURSE files RELATIVE ${SRC} ${SRC}/*.toml)
-list(FILTER files EXCLUDE REGEX "^(elements|mesh)/")
+list(FILTER files EXCLUDE REGEX "^(elements|mesh|ensembles)/")
 list(SORT files)
 set(body "")
 foreach(f ${files})

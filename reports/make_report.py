@@ -33,6 +33,7 @@ except ImportError:  # the report still works without the provenance of the HDF5
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
 try:
     import qusi.plot  # noqa: E402 - the floe pictures (python/qusi, docs/python.md)
+    import qusi.arch  # noqa: E402 - the ice-arch pictures (docs/arch-diagnostics.md)
 except ImportError:  # the report still works without them
     qusi = None
 
@@ -1051,6 +1052,36 @@ def main(argv):
             md.append(f"### {c['name']}\n\n" + (f"Run failed: {c['failure']}\n\n"
                                                    if c.get("failure") else "") + m)
             h.append(f"<h3>{html.escape(c['name'])}</h3>" + hh)
+
+    arches = [c for c in cases if c["kind"] == "arch"]
+    if arches:
+        md.append("## The Bering Strait ice arch\n\nThe realistic case of Part II "
+                  "(cases/bering-arch.toml, docs/arch-diagnostics.md), shortened in the fast "
+                  "tier.\n")
+        h.append("<h2>The Bering Strait ice arch</h2><p>The realistic case of Part II "
+                 "(cases/bering-arch.toml, docs/arch-diagnostics.md), shortened in the fast "
+                 "tier.</p>")
+    for c in arches:
+        m, hh = check_table(c["checks"])
+        md.append(f"<a id=\"{c['name']}\"></a>\n\n### {c['name']}\n\n{c['summary']} — "
+                  f"{status(c['pass'])}, {c.get('steps', 0)} steps, {c.get('wall_s', 0):.1f} s."
+                  "\n\n" + (f"Run failed: {c['failure']}\n\n" if c.get("failure") else "") + m)
+        h.append(f"<h3 id='{html.escape(c['name'])}'>{html.escape(c['name'])}</h3><p>"
+                 f"{html.escape(c['summary'])}</p>" + hh)
+        path = os.path.join(run_dir, os.path.basename(c.get("h5") or ""))
+        if qusi is None or not c.get("h5") or not os.path.exists(path):
+            continue
+        arch_dir = os.path.join(plot_dir, f"arch-{c['name']}")
+        try:
+            pictures = qusi.arch.report(path, arch_dir, shoreline="i", max_frames=40)
+        except qusi.arch.NoArchDiagnostics as e:
+            md.append(f"No arch diagnostics: {e}\n")
+            h.append(f"<p class='fail'>No arch diagnostics: {html.escape(str(e))}</p>")
+            continue
+        for p in pictures:
+            if p.endswith((".png", ".gif")):
+                md.append(f"![{os.path.basename(p)}]({rel(p)})\n")
+                h.append(f"<img src='{rel(p)}' alt='{html.escape(os.path.basename(p))}'>")
 
     md.append("## Idealised cases (Part II)\n")
     h.append("<h2>Idealised cases (Part II)</h2>")
