@@ -609,6 +609,46 @@ Array<T> Dataset::read_rows(std::size_t begin, std::size_t end) const {
   return out;
 }
 
+Array<double> Dataset::read_block(const Shape& start, const Shape& count) const {
+  silence_hdf5();
+  const Where w{file_, path_};
+  require_readable<double>(id_.get(), w);
+  const Shape full = shape();
+  if (start.size() != full.size() || count.size() != full.size()) {
+    throw std::invalid_argument(describe(w) + ": a block of rank " + std::to_string(count.size()) +
+                                " requested from a dataset of rank " + std::to_string(full.size()));
+  }
+  for (std::size_t d = 0; d < full.size(); ++d) {
+    if (start[d] > full[d] || count[d] > full[d] - start[d]) {
+      fail(w, "block " + shape_text(start) + " + " + shape_text(count) +
+                  " requested; the dataset has shape " + shape_text(full));
+    }
+  }
+  if (full.empty()) return read<double>();  // a scalar: its one value
+  Array<double> out;
+  out.shape = count;
+  out.values.resize(element_count(count));
+  if (out.values.empty()) return out;
+  const Handle file_space(check(H5Dget_space(id_.get()), w, "cannot read the dataspace"));
+  const std::vector<hsize_t> first(start.begin(), start.end());
+  const std::vector<hsize_t> extent(count.begin(), count.end());
+  check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, first.data(), nullptr, extent.data(),
+                            nullptr),
+        w, "cannot select a block");
+  const Handle memory_space = make_space(out.shape, w);
+  check(H5Dread(id_.get(), H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(), H5P_DEFAULT,
+                out.values.data()),
+        w, "cannot read a block");
+  return out;
+}
+
+std::string Dataset::element_type() const {
+  silence_hdf5();
+  const Where w{file_, path_};
+  const Handle type(check(H5Dget_type(id_.get()), w, "cannot read the type"));
+  return type_name(type.get());
+}
+
 template <class T>
 void Dataset::append_impl(std::span<const T> values) {
   silence_hdf5();
@@ -719,10 +759,16 @@ bool Dataset::is_dimension_scale() const {
 }
 
 std::vector<std::string> Dataset::dimension_names() const {
+  std::vector<std::string> names = dimension_scale_paths();
+  for (std::string& n : names) n = base_name(n);
+  return names;
+}
+
+std::vector<std::string> Dataset::dimension_scale_paths() const {
   silence_hdf5();
   const Where w{file_, path_};
   const std::size_t rank = shape().size();
-  std::vector<std::string> names(rank);
+  std::vector<std::string> paths(rank);
   for (std::size_t axis = 0; axis < rank; ++axis) {
     const int count = check(H5DSget_num_scales(id_.get(), static_cast<unsigned>(axis)), w,
                             "cannot count the dimension scales");
@@ -735,14 +781,14 @@ std::vector<std::string> Dataset::dimension_names() const {
       std::string path(static_cast<std::size_t>(length) + 1, '\0');
       if (H5Iget_name(dsid, path.data(), path.size()) < 0) return -1;
       path.resize(static_cast<std::size_t>(length));
-      *static_cast<std::string*>(out) = base_name(path);
+      *static_cast<std::string*>(out) = path;
       return 1;  // the first scale only
     };
     check(H5DSiterate_scales(id_.get(), static_cast<unsigned>(axis), &index, visit, &found), w,
           "cannot read the dimension scales");
-    names[axis] = found;
+    paths[axis] = found;
   }
-  return names;
+  return paths;
 }
 
 Dataset Group::create_dimension(std::string_view name, std::size_t length, bool unlimited) {

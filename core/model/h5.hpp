@@ -159,6 +159,13 @@ class Dataset : public Object {
   /// Rows [begin, end) of the first dimension; requires begin <= end <= rows() and rank >= 1.
   template <class T>
   Array<T> read_rows(std::size_t begin, std::size_t end) const;
+  /// The block of `count` elements per dimension starting at `start` (both of the dataset's
+  /// rank; start + count within the shape), as doubles (any floating-point or integer type).
+  /// The result's shape is count.
+  Array<double> read_block(const Shape& start, const Shape& count) const;
+  /// A short numpy-like name of the stored element type: "float32", "int16", "uint8", "string",
+  /// "compound", ...
+  std::string element_type() const;
 
   /// Append whole rows to an extensible dataset: values.size() must be a multiple of the number
   /// of elements per row, and the dataset's element type must be the type appended.
@@ -186,6 +193,9 @@ class Dataset : public Object {
   /// The names of the dimensions attached to each axis (the scale's dataset name; empty where
   /// none is attached). Several scales on one axis: the first.
   std::vector<std::string> dimension_names() const;
+  /// The absolute paths of the dimension scales attached to each axis (empty where none is
+  /// attached; several scales on one axis: the first), to open with File::open_dataset.
+  std::vector<std::string> dimension_scale_paths() const;
 
  private:
   friend class Group;

@@ -43,11 +43,14 @@ hid_t open_file(const Object& object, unsigned flags, const Site& site) {
 
 }  // namespace
 
-std::string read_fixed_string_attribute(const Object& object, std::string_view name,
-                                        std::size_t max_bytes) {
+namespace {
+
+std::string read_string_attribute(const Object& object, std::string_view name,
+                                  std::size_t max_bytes, bool accept_variable) {
   const Site site{object, name};
-  const std::string allowed =
-      "a scalar fixed-length string of at most " + std::to_string(max_bytes) + " bytes";
+  const std::string allowed = std::string("a scalar ") +
+                              (accept_variable ? "fixed- or variable-length" : "fixed-length") +
+                              " string of at most " + std::to_string(max_bytes) + " bytes";
   const Id file(open_file(object, H5F_ACC_RDONLY, site));
   const std::string n(name);
   if (H5Aexists_by_name(file.id, object.path().c_str(), n.c_str(), H5P_DEFAULT) <= 0) {
@@ -59,17 +62,36 @@ std::string read_fixed_string_attribute(const Object& object, std::string_view n
   const Id type(H5Aget_type(attr.id));
   if (type.id < 0) site.fail("has an unreadable type", allowed);
   if (H5Tget_class(type.id) != H5T_STRING) site.fail("is not a string", allowed);
-  if (H5Tis_variable_str(type.id) != 0) {
+  const htri_t variable = H5Tis_variable_str(type.id);
+  if (variable < 0) site.fail("has an unreadable type", allowed);
+  if (variable > 0 && !accept_variable) {
     site.fail("is a variable-length string", allowed);
-  }
-  const std::size_t size = H5Tget_size(type.id);
-  if (size == 0 || size > max_bytes) {
-    site.fail("is a string of " + std::to_string(size) + " bytes", allowed);
   }
   const Id space(H5Aget_space(attr.id));
   if (space.id < 0) site.fail("has an unreadable shape", allowed);
   const hssize_t count = H5Sget_simple_extent_npoints(space.id);
   if (count != 1) site.fail("holds " + std::to_string(count) + " values", allowed);
+  if (variable > 0) {
+    const Id memory(H5Tcopy(H5T_C_S1));
+    if (memory.id < 0 || H5Tset_size(memory.id, H5T_VARIABLE) < 0 ||
+        H5Tset_cset(memory.id, H5Tget_cset(type.id)) < 0) {
+      site.fail("cannot create a string type", allowed);
+    }
+    char* text = nullptr;
+    if (H5Aread(attr.id, memory.id, &text) < 0) site.fail("cannot be read", allowed);
+    // Copied and freed before any check can throw, so that the library's buffer never leaks.
+    const std::size_t length = text != nullptr ? std::strlen(text) : 0;
+    std::string out = length <= max_bytes ? std::string(text, length) : std::string();
+    H5free_memory(text);
+    if (length > max_bytes) {
+      site.fail("is a string of " + std::to_string(length) + " bytes", allowed);
+    }
+    return out;
+  }
+  const std::size_t size = H5Tget_size(type.id);
+  if (size == 0 || size > max_bytes) {
+    site.fail("is a string of " + std::to_string(size) + " bytes", allowed);
+  }
   std::string out(size, '\0');
   if (H5Aread(attr.id, type.id, out.data()) < 0) site.fail("cannot be read", allowed);
   if (H5Tget_strpad(type.id) == H5T_STR_SPACEPAD) {
@@ -78,6 +100,18 @@ std::string read_fixed_string_attribute(const Object& object, std::string_view n
     out.resize(std::strlen(out.c_str()));
   }
   return out;
+}
+
+}  // namespace
+
+std::string read_fixed_string_attribute(const Object& object, std::string_view name,
+                                        std::size_t max_bytes) {
+  return read_string_attribute(object, name, max_bytes, false);
+}
+
+std::string read_short_string_attribute(const Object& object, std::string_view name,
+                                        std::size_t max_bytes) {
+  return read_string_attribute(object, name, max_bytes, true);
 }
 
 void write_fixed_string_attribute(const Object& object, std::string_view name,

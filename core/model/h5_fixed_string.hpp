@@ -20,6 +20,14 @@ namespace qusi::model::h5 {
 std::string read_fixed_string_attribute(const Object& object, std::string_view name,
                                         std::size_t max_bytes);
 
+/// As read_fixed_string_attribute, but a variable-length string is accepted too (netCDF files
+/// written through h5py or h5netcdf carry them; netCDF-C writes fixed-length ones). Its length is
+/// known only once libhdf5 has fetched it from the file's global heap: the fetch is bounded by
+/// the heap object's size as stored in the file, and a text longer than max_bytes is refused
+/// after it. Use it only where such files must be read (CF attributes of netCDF forcing).
+std::string read_short_string_attribute(const Object& object, std::string_view name,
+                                        std::size_t max_bytes);
+
 /// Write value as a scalar fixed-length ASCII string attribute (NUL padded, the layout numpy's
 /// "S" dtype gives through h5py), replacing any attribute of that name. The object's file must
 /// be open for writing. Throws qusi::InputError on failure.

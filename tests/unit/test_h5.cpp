@@ -17,6 +17,7 @@
 
 #include "core/model/errors.hpp"
 #include "core/model/h5.hpp"
+#include "core/model/h5_fixed_string.hpp"
 #include "tests/support/errors.hpp"
 
 namespace qusi::model::h5 {
@@ -42,6 +43,9 @@ class H5Test : public ::testing::Test {
 
 // Runs f, which must throw InputError, and returns the message.
 using qusi::testing::input_error_of;
+
+#define EXPECT_HAS(text, part) \
+  EXPECT_NE(std::string(text).find(part), std::string::npos) << "in: " << (text)
 
 bool same_bits(double a, double b) {
   return std::memcmp(&a, &b, sizeof(double)) == 0;
@@ -307,6 +311,42 @@ TEST_F(H5Test, MisuseIsInvalidArgument) {
 
 // h5py (Debian python3-h5py, a declared dependency) must read what the adapter writes, and the
 // adapter must read what h5py writes (h5py stores fixed-length byte strings and int32 too).
+// The pieces the netCDF forcing reader uses: a block of a 4-D dataset (one depth level), the
+// stored element type, the paths of attached dimension scales, and text attributes of either
+// string kind within a byte limit.
+TEST_F(H5Test, BlocksTypesScalePathsAndShortStrings) {
+  const fs::path p = file("nc.h5");
+  {
+    File f = File::create(p);
+    std::vector<double> v(2 * 3 * 2 * 2);
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = static_cast<double>(i);
+    Dataset d = f.write_dataset("v", v, {2, 3, 2, 2});
+    Dataset depth = f.write_dataset("depth", std::vector<double>{1.0, 2.0, 3.0}, {3});
+    depth.make_coordinate();
+    d.attach_dimension(1, depth);
+    d.write_attribute("units", "m s-1");
+    f.write_dataset("i", std::vector<std::int64_t>{1, 2}, {2});
+  }
+  const File f = File::open_read_only(p);
+  const Dataset d = f.open_dataset("v");
+  // Level 1 of both records: [k][1][j][i] = 12 k + 4 + 2 j + i.
+  const Array<double> b = d.read_block({0, 1, 0, 0}, {2, 1, 2, 2});
+  EXPECT_EQ(b.shape, (Shape{2, 1, 2, 2}));
+  EXPECT_EQ(b.values, (std::vector<double>{4, 5, 6, 7, 16, 17, 18, 19}));
+  EXPECT_HAS(input_error_of([&] {
+               (void)d.read_block({0, 3, 0, 0}, {1, 1, 1, 1});
+             }),
+             "block [0, 3, 0, 0] + [1, 1, 1, 1] requested; the dataset has shape [2, 3, 2, 2]");
+  EXPECT_THROW((void)d.read_block({0, 0}, {1, 1}), std::invalid_argument);
+  EXPECT_EQ(d.element_type(), "float64");
+  EXPECT_EQ(f.open_dataset("i").element_type(), "int64");
+  EXPECT_EQ(d.dimension_scale_paths(), (std::vector<std::string>{"", "/depth", "", ""}));
+  EXPECT_EQ(d.dimension_names(), (std::vector<std::string>{"", "depth", "", ""}));
+  EXPECT_EQ(read_short_string_attribute(d, "units", 16), "m s-1");
+  EXPECT_HAS(input_error_of([&] { (void)read_short_string_attribute(d, "units", 3); }),
+             "is a string of 6 bytes");
+}
+
 TEST_F(H5Test, InterchangesWithH5py) {
   const fs::path python = "/usr/bin/python3";
   ASSERT_TRUE(fs::exists(python)) << "python3 (Debian) is a declared dependency";
