@@ -40,7 +40,8 @@ if(unit_sources)
     add_dependencies(qusi_unit_tests qusi)
   endif()
   # test_threads.cpp reads every dataset of a run with the HDF5 C API.
-  target_link_libraries(qusi_unit_tests PRIVATE hdf5::hdf5)
+  # test_netcdf_forcing.cpp writes netCDF-4-style files with dimension scales (H5DS, hdf5_hl).
+  target_link_libraries(qusi_unit_tests PRIVATE hdf5::hdf5 hdf5::hdf5_hl)
   target_compile_definitions(qusi_unit_tests PRIVATE QUSI_BINARY="${cli_binary}"
                                                      QUSI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -1,6 +1,6 @@
 qusi_library(qusi_core
   SOURCES element.cpp element_file.cpp bond_detection.cpp contact_check.cpp h5.cpp h5_fixed_string.cpp
-          forcing_field.cpp
+          forcing_field.cpp netcdf_forcing.cpp
           broad_phase.cpp parallel.cpp world.cpp world_dynamics.cpp run_output.cpp toml_util.cpp
           ${QUSI_VERSION_FILE}
   DEPS qusi_geom qusi_contact

@@ -10,6 +10,7 @@
 #include "core/model/errors.hpp"
 #include "core/model/h5.hpp"
 #include "core/model/h5_fixed_string.hpp"
+#include "core/model/netcdf_forcing.hpp"
 
 namespace qusi::model {
 
@@ -58,14 +59,14 @@ struct DataCheck {
     }
   }
   void component(std::string_view dataset, const std::vector<double>& c, std::size_t nt,
-                 std::size_t nlat, std::size_t nlon) const {
+                 std::size_t nlat, std::size_t nlon, const std::vector<std::uint8_t>& valid) const {
     if (c.size() != nt * nlat * nlon) {
       fail(dataset, "has " + std::to_string(c.size()) + " values; [time_s, lat_deg, lon_deg] = [" +
                         std::to_string(nt) + ", " + std::to_string(nlat) + ", " +
                         std::to_string(nlon) + "] needs " + std::to_string(nt * nlat * nlon));
     }
     for (std::size_t n = 0; n < c.size(); ++n) {
-      if (!std::isfinite(c[n])) {
+      if ((valid.empty() || valid[n] != 0) && !std::isfinite(c[n])) {
         const std::size_t i = n % nlon;
         const std::size_t j = (n / nlon) % nlat;
         const std::size_t k = n / (nlon * nlat);
@@ -172,8 +173,9 @@ std::size_t GriddedField::Axis::cell(double x) const noexcept {
   return i;
 }
 
-GriddedField::GriddedField(GridData data, std::string source_name, std::string label)
-    : source_name_(std::move(source_name)), label_(std::move(label)) {
+GriddedField::GriddedField(GridData data, std::string source_name, std::string label,
+                           MaskedPoints masked)
+    : masked_(masked), source_name_(std::move(source_name)), label_(std::move(label)) {
   const DataCheck check{source_name_};
   check.axis("/lon_deg", data.lon_deg, 2);
   check.axis("/lat_deg", data.lat_deg, 2);
@@ -189,8 +191,12 @@ GriddedField::GriddedField(GridData data, std::string source_name, std::string l
   const std::size_t nt = data.time_s.size();
   const std::size_t nlat = data.lat_deg.size();
   const std::size_t nlon = data.lon_deg.size();
-  check.component("/u", data.u, nt, nlat, nlon);
-  check.component("/v", data.v, nt, nlat, nlon);
+  if (!data.valid.empty() && data.valid.size() != nt * nlat * nlon) {
+    check.fail("/u", "has a mask of " + std::to_string(data.valid.size()) + " flags; [time_s, " +
+                         "lat_deg, lon_deg] needs " + std::to_string(nt * nlat * nlon));
+  }
+  check.component("/u", data.u, nt, nlat, nlon, data.valid);
+  check.component("/v", data.v, nt, nlat, nlon, data.valid);
 
   // Periodic when the wrap-around gap is no larger than the largest spacing (a global grid with
   // or without a repeated column); the slack absorbs rounding of degree values.
@@ -204,10 +210,23 @@ GriddedField::GriddedField(GridData data, std::string source_name, std::string l
   lat_ = make_axis(data.lat_deg, geom::kPi / 180.0);
   time_ = make_axis(data.time_s, 1.0);
   uv_.resize(2 * data.u.size());
+  const bool masked_values = !data.valid.empty();
   for (std::size_t n = 0; n < data.u.size(); ++n) {
-    uv_[2 * n] = data.u[n];
-    uv_[2 * n + 1] = data.v[n];
+    // A masked node never carries weight; zero keeps non-finite fill values out of the sums.
+    const bool ok = !masked_values || data.valid[n] != 0;
+    uv_[2 * n] = ok ? data.u[n] : 0.0;
+    uv_[2 * n + 1] = ok ? data.v[n] : 0.0;
   }
+  valid_ = std::move(data.valid);
+}
+
+void GriddedField::all_masked(double lon_rad, double lat_rad, std::size_t record) const {
+  throw InputError(label_ + ": point (lon " + number(geom::rad_to_deg(lon_rad)) + " deg, lat " +
+                   number(geom::rad_to_deg(lat_rad)) + " deg) has no valid grid node around it " +
+                   "in record " + std::to_string(record) + " of '" + source_name_ +
+                   "' (the four nodes are masked by _FillValue or missing_value, or the valid " +
+                   "ones carry no bilinear weight); allowed: points with a valid node around " +
+                   "them, or masked = \"zero\" to take the field as zero there");
 }
 
 void GriddedField::out_of_grid(double lon_rad, double lat_rad) const {
@@ -277,12 +296,31 @@ Vec2 GriddedField::sample_en(const Vec3& point_unit, double t_s) const {
   const double w10 = a * (1.0 - b);
   const double w01 = (1.0 - a) * b;
   const double w11 = a * b;
-  const auto bilinear = [&](std::size_t k) {
+  const auto bilinear = [&](std::size_t k) -> Vec2 {
     const double* row0 = uv_.data() + 2 * ((k * nlat + j) * nlon);
     const double* row1 = row0 + 2 * nlon;
-    return Vec2(w00 * row0[2 * i0] + w10 * row0[2 * i1] + w01 * row1[2 * i0] + w11 * row1[2 * i1],
-                w00 * row0[2 * i0 + 1] + w10 * row0[2 * i1 + 1] + w01 * row1[2 * i0 + 1] +
-                    w11 * row1[2 * i1 + 1]);
+    if (valid_.empty()) {
+      return Vec2(w00 * row0[2 * i0] + w10 * row0[2 * i1] + w01 * row1[2 * i0] + w11 * row1[2 * i1],
+                  w00 * row0[2 * i0 + 1] + w10 * row0[2 * i1 + 1] + w01 * row1[2 * i0 + 1] +
+                      w11 * row1[2 * i1 + 1]);
+    }
+    // Masked nodes drop out and the remaining weights are renormalised, so that a valid node
+    // still returns its own value and a field next to land is not pulled towards zero.
+    const std::uint8_t* m0 = valid_.data() + (k * nlat + j) * nlon;
+    const std::uint8_t* m1 = m0 + nlon;
+    const double v00 = m0[i0] != 0 ? w00 : 0.0;
+    const double v10 = m0[i1] != 0 ? w10 : 0.0;
+    const double v01 = m1[i0] != 0 ? w01 : 0.0;
+    const double v11 = m1[i1] != 0 ? w11 : 0.0;
+    const double sum = v00 + v10 + v01 + v11;
+    if (!(sum > 0.0)) {
+      if (masked_ == MaskedPoints::zero) return Vec2(0.0, 0.0);
+      all_masked(ll.lon_rad, ll.lat_rad, k);
+    }
+    return Vec2(v00 * row0[2 * i0] + v10 * row0[2 * i1] + v01 * row1[2 * i0] + v11 * row1[2 * i1],
+                v00 * row0[2 * i0 + 1] + v10 * row0[2 * i1 + 1] + v01 * row1[2 * i0 + 1] +
+                    v11 * row1[2 * i1 + 1]) /
+           sum;
   };
   if (c == 0.0) {
     return bilinear(k0);
@@ -430,6 +468,12 @@ std::optional<EddyProfile> eddy_profile_from_string(std::string_view name) noexc
 std::optional<FieldQuantity> field_quantity_from_string(std::string_view name) noexcept {
   return from_name<FieldQuantity>(kFieldQuantityNames, name);
 }
+std::string_view to_string(MaskedPoints masked) noexcept {
+  return to_name(kMaskedPointsNames, masked);
+}
+std::optional<MaskedPoints> masked_points_from_string(std::string_view name) noexcept {
+  return from_name<MaskedPoints>(kMaskedPointsNames, name);
+}
 
 ForcingField make_forcing_field(const FieldConfig& config) {
   const ConfigCheck top{config.label + "."};
@@ -496,10 +540,32 @@ ForcingField make_forcing_field(const FieldConfig& config) {
                               config.gridded.file, config.quantity, config.label)),
                           turning_rad);
     }
+    case FieldKind::netcdf: {
+      const NetcdfFieldConfig& n = config.netcdf;
+      if (n.file.empty()) {
+        throw InputError(check.prefix + "file: missing; give the path of a netCDF-4 file");
+      }
+      for (const auto& [key, value] :
+           {std::pair<const char*, const std::string&>{"u_variable", n.u_variable},
+            {"v_variable", n.v_variable}}) {
+        if (value.empty()) {
+          throw InputError(check.prefix + key +
+                           ": missing; give the name of the netCDF variable (a slope field has "
+                           "no default)");
+        }
+      }
+      if (n.depth_index < 0) {
+        throw InputError(check.prefix + "depth_index = " + std::to_string(n.depth_index) +
+                         ": must be an integer >= 0");
+      }
+      return ForcingField(
+          std::make_shared<GriddedField>(load_netcdf_field(n, config.quantity, config.label)),
+          turning_rad);
+    }
   }
   throw InputError(config.label +
                    ".kind: unknown field kind; allowed: uniform, eddy, shear, "
-                   "gridded");
+                   "gridded, netcdf");
 }
 
 }  // namespace qusi::model

@@ -116,6 +116,17 @@ struct GridData {
   std::vector<double> time_s;   ///< [nt], strictly ascending, nt ≥ 1, model time
   std::vector<double> u;        ///< east component, nt·nlat·nlon values
   std::vector<double> v;        ///< north component, same layout
+  /// Empty: every node holds data. Otherwise nt·nlat·nlon flags in the layout of u: 1 where the
+  /// node holds data, 0 where it is masked (a netCDF _FillValue); u and v are ignored there.
+  std::vector<std::uint8_t> valid;
+};
+
+/// What a sample does where a record's four nodes around the point are all masked (or the
+/// valid ones carry no bilinear weight): with some valid nodes the weights are renormalised over
+/// them, with none there is no value to interpolate.
+enum class MaskedPoints : std::uint8_t {
+  error,  ///< throw qusi::InputError naming the field, the point, the record and the file
+  zero,   ///< the record contributes a zero vector there (e.g. currents under land-fast ice)
 };
 
 /// A field on a lon/lat grid with time records, held entirely in memory: bilinear in longitude
@@ -136,10 +147,12 @@ class GriddedField final : public FieldSource {
     std::size_t cell(double x) const noexcept;
   };
 
-  /// Validates data (strict order, sizes, finiteness); errors are qusi::InputError naming
-  /// source_name (the file), the dataset ("/lon_deg", "/u", ...) and what is wrong. label
-  /// names the field in sampling errors ("wind", "ocean", ...).
-  GriddedField(GridData data, std::string source_name, std::string label);
+  /// Validates data (strict order, sizes, finiteness of the valid values); errors are
+  /// qusi::InputError naming source_name (the file), the dataset ("/lon_deg", "/u", ...) and
+  /// what is wrong. label names the field in sampling errors ("wind", "ocean", ...). masked
+  /// applies where data.valid masks every node around a point.
+  GriddedField(GridData data, std::string source_name, std::string label,
+               MaskedPoints masked = MaskedPoints::error);
 
   Vec2 sample_en(const Vec3& point_unit, double t_s) const override;
 
@@ -154,11 +167,14 @@ class GriddedField final : public FieldSource {
 
  private:
   [[noreturn]] void out_of_grid(double lon_rad, double lat_rad) const;
+  [[noreturn]] void all_masked(double lon_rad, double lat_rad, std::size_t record) const;
 
-  Axis lon_;                ///< radians
-  Axis lat_;                ///< radians
-  Axis time_;               ///< seconds
-  std::vector<double> uv_;  ///< interleaved (u, v), [time][lat][lon][2]
+  Axis lon_;                         ///< radians
+  Axis lat_;                         ///< radians
+  Axis time_;                        ///< seconds
+  std::vector<double> uv_;           ///< interleaved (u, v), [time][lat][lon][2]
+  std::vector<std::uint8_t> valid_;  ///< GridData::valid (empty: no mask)
+  MaskedPoints masked_ = MaskedPoints::error;
   bool periodic_ = false;
   std::string source_name_;
   std::string label_;
@@ -212,7 +228,7 @@ class ForcingField {
 
 // ---- configuration (what a case file's forcing table maps onto) --------------------------------
 
-enum class FieldKind : std::uint8_t { uniform, eddy, shear, gridded };
+enum class FieldKind : std::uint8_t { uniform, eddy, shear, gridded, netcdf };
 
 /// Parameters in the field's units (m/s for a velocity, dimensionless for a slope).
 struct UniformFieldConfig {
@@ -241,6 +257,19 @@ struct GriddedFieldConfig {
                                ///< resolves it against the case file's folder)
 };
 
+/// A CF-netCDF file (ERA5, Copernicus Marine; docs/forcing-format.md "CF-netCDF files").
+struct NetcdfFieldConfig {
+  std::filesystem::path file;    ///< netCDF-4 file; relative paths as for GriddedFieldConfig
+  std::string u_variable;        ///< east component's variable (no default here: the case file's
+                                 ///< defaults are u10 for wind, uo for ocean)
+  std::string v_variable;        ///< north component's variable (v10, vo)
+  std::int64_t depth_index = 0;  ///< level of a 4-D (time, depth, lat, lon) variable
+  MaskedPoints masked = MaskedPoints::error;
+  /// The UTC date of model time t = 0 (the case's time.reference_date, "YYYY-MM-DD" or
+  /// "YYYY-MM-DDTHH:MM:SSZ"); required: the file's times are converted to seconds since it.
+  std::string reference_date;
+};
+
 struct FieldConfig {
   std::string label = "forcing";  ///< names the field in error messages ("wind", "ocean", ...)
   FieldKind kind = FieldKind::uniform;
@@ -251,6 +280,7 @@ struct FieldConfig {
   EddyFieldConfig eddy;                    ///< used when kind == eddy
   ShearFieldConfig shear;                  ///< used when kind == shear
   GriddedFieldConfig gridded;              ///< used when kind == gridded
+  NetcdfFieldConfig netcdf;                ///< used when kind == netcdf
 };
 
 /// Build a field from its configuration, validating every parameter of the chosen kind (the
@@ -259,8 +289,9 @@ struct FieldConfig {
 ForcingField make_forcing_field(const FieldConfig& config);
 
 /// Stable names, as used in case files and outputs.
-inline constexpr std::array<std::string_view, 4> kFieldKindNames{"uniform", "eddy", "shear",
-                                                                 "gridded"};
+inline constexpr std::array<std::string_view, 5> kFieldKindNames{"uniform", "eddy", "shear",
+                                                                 "gridded", "netcdf"};
+inline constexpr std::array<std::string_view, 2> kMaskedPointsNames{"error", "zero"};
 inline constexpr std::array<std::string_view, 4> kEddySenseNames{"cyclonic", "anticyclonic",
                                                                  "counterclockwise", "clockwise"};
 inline constexpr std::array<std::string_view, 2> kEddyProfileNames{"gaussian", "rankine"};
@@ -270,9 +301,11 @@ std::string_view to_string(FieldKind kind) noexcept;
 std::string_view to_string(EddySense sense) noexcept;
 std::string_view to_string(EddyProfile profile) noexcept;
 std::string_view to_string(FieldQuantity quantity) noexcept;
+std::string_view to_string(MaskedPoints masked) noexcept;
 std::optional<FieldKind> field_kind_from_string(std::string_view name) noexcept;
 std::optional<EddySense> eddy_sense_from_string(std::string_view name) noexcept;
 std::optional<EddyProfile> eddy_profile_from_string(std::string_view name) noexcept;
 std::optional<FieldQuantity> field_quantity_from_string(std::string_view name) noexcept;
+std::optional<MaskedPoints> masked_points_from_string(std::string_view name) noexcept;
 
 }  // namespace qusi::model

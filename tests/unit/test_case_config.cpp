@@ -665,7 +665,7 @@ TEST(CaseConfigErrors, BadNameListsAllowedNames) {
   EXPECT_HAS(m, "one of effective-mass, eq21-min-mass");
   m = parse_error(minimal_with("[forcing.wind]\nkind = \"gridd\"\n"));
   EXPECT_HAS(m, "did you mean \"gridded\"");
-  EXPECT_HAS(m, "one of uniform, eddy, shear, gridded");
+  EXPECT_HAS(m, "one of uniform, eddy, shear, gridded, netcdf");
   m = parse_error(minimal_with("[[elements.set]]\nelements = [0]\nmotion = \"frozen\"\n"));
   EXPECT_HAS(m, "one of free, fixed, prescribed");
   m = parse_error(

@@ -221,7 +221,7 @@ TEST(GriddedField, GlobalGridIsPeriodicAcrossTheSeam) {
   const std::size_t nlat = 17;
   const std::vector<double> lon = linspace(0.0, 357.5, nlon);
   const std::vector<double> lat = linspace(-80.0, 80.0, nlat);
-  GridData d{lon, lat, {0.0}, {}, {}};
+  GridData d{lon, lat, {0.0}, {}, {}, {}};
   for (std::size_t n = 0; n < nlon * nlat; ++n) {
     d.u.push_back(value(rng));
     d.v.push_back(value(rng));
@@ -241,8 +241,8 @@ TEST(GriddedField, GlobalGridIsPeriodicAcrossTheSeam) {
 
   // The same field stored with -180..177.5 longitudes (columns rolled by 72) and with the first
   // column repeated at 360° sample identically everywhere.
-  GridData rolled{linspace(-180.0, 177.5, nlon), lat, {0.0}, {}, {}};
-  GridData repeated{linspace(0.0, 360.0, nlon + 1), lat, {0.0}, {}, {}};
+  GridData rolled{linspace(-180.0, 177.5, nlon), lat, {0.0}, {}, {}, {}};
+  GridData repeated{linspace(0.0, 360.0, nlon + 1), lat, {0.0}, {}, {}, {}};
   for (std::size_t jj = 0; jj < nlat; ++jj) {
     for (std::size_t i = 0; i < nlon; ++i) {
       const std::size_t src = jj * nlon + (i + 72) % nlon;
@@ -269,7 +269,7 @@ TEST(GriddedField, GlobalGridIsPeriodicAcrossTheSeam) {
   }
 
   // A gap wider than the grid spacing is a regional grid, not a periodic one.
-  GridData gap{linspace(0.0, 350.0, 141), lat, {0.0}, {}, {}};
+  GridData gap{linspace(0.0, 350.0, 141), lat, {0.0}, {}, {}, {}};
   gap.u.assign(141 * nlat, 1.0);
   gap.v.assign(141 * nlat, 1.0);
   const GriddedField regional(gap, "gap.h5", "wind");
@@ -312,7 +312,7 @@ TEST(GriddedField, AxesLocateTheCellHoldingEachPoint) {
   std::vector<double> lon = linspace(-30.0, 30.0, 241);
   for (std::size_t i = 1; i + 1 < lon.size(); ++i) lon[i] += 0.25 * wiggle(rng);
   const std::vector<double> lat = jittered(0.0, 60.0, 40, rng);
-  GridData d{lon, lat, {0.0}, {}, {}};
+  GridData d{lon, lat, {0.0}, {}, {}, {}};
   d.u.assign(lon.size() * lat.size(), 0.0);
   d.v = d.u;
   const GriddedField field(d, "memory", "wind");
@@ -682,7 +682,8 @@ GridData small_grid() {
           {10.0, 11.0},
           {0.0, 60.0},
           std::vector<double>(12, 1.0),
-          std::vector<double>(12, 2.0)};
+          std::vector<double>(12, 2.0),
+          {}};
 }
 std::string velocity_load_error(const fs::path& p) {
   return input_error_of([&] { (void)load_gridded_field(p, FieldQuantity::velocity, "w"); });
