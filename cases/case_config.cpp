@@ -11,6 +11,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "cases/builders.hpp"
@@ -336,6 +337,33 @@ void forcing_keys(Defs& d, std::string_view field_name, model::FieldConfig CaseC
   d.input_path("file", "an HDF5 forcing file (docs/forcing-format.md), relative to the case file",
                [field](CaseConfig& c) -> std::filesystem::path& { return (c.*field).gridded.file; })
       .info.required = true;
+  when(FieldKind::netcdf);
+  d.input_path("file",
+               "a netCDF-4 file (docs/forcing-format.md, CF-netCDF files), relative to the case "
+               "file",
+               [field](CaseConfig& c) -> std::filesystem::path& { return (c.*field).netcdf.file; })
+      .info.required = true;
+  const auto variable_name = [](const std::string& v) -> std::optional<std::string> {
+    if (v.empty()) return std::string("is empty");
+    return std::nullopt;
+  };
+  d.text(
+      "u_variable", "a netCDF variable name, not empty",
+      [field](CaseConfig& c) -> std::string& { return (c.*field).netcdf.u_variable; },
+      variable_name);
+  d.text(
+      "v_variable", "a netCDF variable name, not empty",
+      [field](CaseConfig& c) -> std::string& { return (c.*field).netcdf.v_variable; },
+      variable_name);
+  d.integer<std::int64_t>(
+      "depth_index", 0, std::numeric_limits<std::int64_t>::max(),
+      [field](CaseConfig& c) -> std::int64_t& { return (c.*field).netcdf.depth_index; });
+  d.name(
+      "masked", names_of(model::kMaskedPointsNames),
+      [field](CaseConfig& c, std::size_t k) {
+        (c.*field).netcdf.masked = *model::masked_points_from_string(model::kMaskedPointsNames[k]);
+      },
+      [field](CaseConfig& c) { return model::to_string((c.*field).netcdf.masked); });
 }
 
 std::optional<std::string> case_name_problem(const std::string& name) {
@@ -934,6 +962,26 @@ class Parser {
                                                       : c_.slope;
     f.radius_m = c_.params.planet.radius_m;
     if (f.kind == model::FieldKind::gridded) return;
+    if (f.kind == model::FieldKind::netcdf) {
+      // Checked here, with the case file's name, before the file is opened by make_world_spec.
+      f.netcdf.reference_date = c_.time.reference_date;
+      if (c_.time.reference_date.empty()) {
+        tu::fail(site,
+                 "kind = \"netcdf\" needs time.reference_date (the UTC date of model time t = 0; "
+                 "the file's times are converted to seconds since it)",
+                 "set time.reference_date = \"YYYY-MM-DD\" or \"YYYY-MM-DDTHH:MM:SSZ\"");
+      }
+      for (const char* key : {"u_variable", "v_variable"}) {
+        const std::string& v =
+            std::string_view(key) == "u_variable" ? f.netcdf.u_variable : f.netcdf.v_variable;
+        if (v.empty()) {
+          tu::fail(tu::with_key(site, key),
+                   "missing (required: the " + f.label + " field has no default netCDF variable)",
+                   "a netCDF variable name, not empty");
+        }
+      }
+      return;
+    }
     try {
       (void)model::make_forcing_field(f);
     } catch (const InputError& e) {
@@ -1234,6 +1282,7 @@ model::WorldSpec make_world_spec(const CaseConfig& config, const model::ElementF
   spec.params = config.params;
   const auto field = [&](model::FieldConfig f, std::string_view table) {
     f.radius_m = radius;
+    f.netcdf.reference_date = config.time.reference_date;
     try {
       return model::make_forcing_field(f);
     } catch (const InputError& e) {
@@ -1249,6 +1298,25 @@ model::WorldSpec make_world_spec(const CaseConfig& config, const model::ElementF
     model::check_forcing_coverage(spec);
   } catch (const InputError& e) {
     throw InputError(file + ": [forcing]: " + e.what());
+  }
+  // A netCDF file's records are dated: a run outside them would silently hold an end record
+  // (a reference_date in the wrong year, say), so the records must span [0, t_end_s].
+  for (const auto& [cfg, forcing, table] :
+       {std::tuple{&config.wind, &spec.forcing.wind, "[forcing.wind]"},
+        std::tuple{&config.ocean, &spec.forcing.ocean, "[forcing.ocean]"},
+        std::tuple{&config.slope, &spec.forcing.slope, "[forcing.slope]"}}) {
+    if (cfg->kind != model::FieldKind::netcdf) continue;
+    const auto* g = dynamic_cast<const model::GriddedField*>(&forcing->source());
+    if (g == nullptr || g->time_count() < 2) continue;  // one record: a steady field
+    const std::vector<double>& t = g->time_axis().nodes;
+    if (t.front() > 0.0 || t.back() < config.time.t_end_s) {
+      throw InputError(file + ": " + table + ": the records of '" + cfg->netcdf.file.string() +
+                       "' run from " + tu::format_number(t.front()) + " s to " +
+                       tu::format_number(t.back()) + " s after time.reference_date = \"" +
+                       config.time.reference_date +
+                       "\"; allowed: records that cover the run, 0 s to time.t_end_s = " +
+                       tu::format_number(config.time.t_end_s) + " s (check time.reference_date)");
+    }
   }
   return spec;
 }

@@ -84,11 +84,20 @@ struct ChecksConfig {
   bool strict = false;
 };
 
-/// A zero field of the given label and quantity (the default of every forcing field).
+/// A zero field of the given label and quantity (the default of every forcing field). The
+/// netCDF variable names default to ERA5's for the wind (u10, v10) and Copernicus Marine's for
+/// the ocean (uo, vo); other fields have none.
 inline model::FieldConfig zero_field(std::string label, model::FieldQuantity quantity) {
   model::FieldConfig f;
   f.label = std::move(label);
   f.quantity = quantity;
+  if (f.label == "wind") {
+    f.netcdf.u_variable = "u10";
+    f.netcdf.v_variable = "v10";
+  } else if (f.label == "ocean") {
+    f.netcdf.u_variable = "uo";
+    f.netcdf.v_variable = "vo";
+  }
   return f;
 }
 

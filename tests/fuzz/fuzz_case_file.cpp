@@ -64,6 +64,8 @@ bool worth_building(const cases::CaseConfig& c) {
   const fs::path wind = side_dir() / "wind.h5";
   for (const model::FieldConfig* f : {&c.wind, &c.ocean, &c.slope}) {
     if (f->kind == model::FieldKind::gridded && f->gridded.file != wind) return false;
+    // A netCDF field would open the file it names (any file the fuzzer can spell): not built.
+    if (f->kind == model::FieldKind::netcdf) return false;
   }
   switch (c.elements.source) {
     case cases::ElementSource::file:

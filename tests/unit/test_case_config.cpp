@@ -1235,6 +1235,17 @@ TEST(CaseFormatDoc, DefaultsAreTheCodesDefaults) {
     }
     configs.push_back(parse(minimal_with(extra), dir.path));
   }
+  {
+    // kind = "netcdf" needs time.reference_date, in the [time] table of the minimal case.
+    std::string text = minimal_with("");
+    text.replace(text.find("t_end_s = 10.0\n"), 15,
+                 "t_end_s = 10.0\nreference_date = \"2026-03-01\"\n");
+    for (const char* f : {"wind", "ocean", "slope"}) {
+      text += std::string("[forcing.") + f + "]\nkind = \"netcdf\"\nfile = \"w.h5\"\n";
+      if (std::string(f) == "slope") text += "u_variable = \"sx\"\nv_variable = \"sy\"\n";
+    }
+    configs.push_back(parse(text, dir.path));
+  }
   configs.push_back(
       parse("[case]\nname = \"x\"\n[time]\ndt_s = 1.0\nt_end_s = 2.0\n[elements]\n"
             "source = \"file\"\nfile = \"e.toml\"\n",
@@ -1268,6 +1279,85 @@ TEST(CaseFormatDoc, DefaultsAreTheCodesDefaults) {
     if (r.def == "—" || r.def.rfind("(", 0) == 0) continue;  // required, or derived (explained)
     EXPECT_TRUE(same) << names[0] << ": documented default " << r.def << ", code " << code;
   }
+}
+
+// ---- [forcing.FIELD] kind = "netcdf" -----------------------------------------------------------
+
+// The netCDF keys: defaults by field (ERA5's u10/v10 for the wind, CMEMS's uo/vo for the
+// ocean, none for the slope), the reference date carried into the field's config, and every
+// refusal naming its key. A reader that shared one default across fields, or forgot the
+// reference date, fails here.
+TEST(CaseConfig, NetcdfForcingKeys) {
+  const TempDir dir("netcdf");
+  dir.write("storm.nc", "");
+  const std::string dated = [] {
+    std::string t = minimal_with("");
+    t.replace(t.find("t_end_s = 10.0\n"), 15, "t_end_s = 10.0\nreference_date = \"2026-03-01\"\n");
+    return t;
+  }();
+  const std::string both =
+      "[forcing.wind]\nkind = \"netcdf\"\nfile = \"storm.nc\"\n"
+      "[forcing.ocean]\nkind = \"netcdf\"\nfile = \"storm.nc\"\n";
+  const CaseConfig c = parse(dated + both, dir.path);
+  EXPECT_EQ(c.wind.kind, model::FieldKind::netcdf);
+  EXPECT_EQ(c.wind.netcdf.file, dir.path / "storm.nc");
+  EXPECT_EQ(c.wind.netcdf.u_variable, "u10");
+  EXPECT_EQ(c.wind.netcdf.v_variable, "v10");
+  EXPECT_EQ(c.ocean.netcdf.u_variable, "uo");
+  EXPECT_EQ(c.ocean.netcdf.v_variable, "vo");
+  EXPECT_EQ(c.ocean.netcdf.depth_index, 0);
+  EXPECT_EQ(c.ocean.netcdf.masked, qusi::model::MaskedPoints::error);
+  EXPECT_EQ(c.wind.netcdf.reference_date, "2026-03-01");
+  EXPECT_TRUE(c.slope.netcdf.u_variable.empty());
+  std::map<std::string, std::string> eff = as_map(c);
+  EXPECT_EQ(eff["forcing.wind.file"], "storm.nc");
+  EXPECT_EQ(eff["forcing.ocean.u_variable"], "uo");
+  EXPECT_EQ(eff["forcing.ocean.masked"], "error");
+  EXPECT_EQ(eff.count("forcing.slope.u_variable"), 0u);  // the slope is uniform: not in force
+
+  const CaseConfig set = parse(dated +
+                                   "[forcing.ocean]\nkind = \"netcdf\"\nfile = \"storm.nc\"\n"
+                                   "u_variable = \"utotal\"\nv_variable = \"vtotal\"\n"
+                                   "depth_index = 3\nmasked = \"zero\"\n"
+                                   "[forcing.slope]\nkind = \"netcdf\"\nfile = \"storm.nc\"\n"
+                                   "u_variable = \"dhdx\"\nv_variable = \"dhdy\"\n",
+                               dir.path);
+  EXPECT_EQ(set.ocean.netcdf.u_variable, "utotal");
+  EXPECT_EQ(set.ocean.netcdf.v_variable, "vtotal");
+  EXPECT_EQ(set.ocean.netcdf.depth_index, 3);
+  EXPECT_EQ(set.ocean.netcdf.masked, qusi::model::MaskedPoints::zero);
+  EXPECT_EQ(set.slope.netcdf.u_variable, "dhdx");
+  eff = as_map(set);
+  EXPECT_EQ(eff["forcing.ocean.depth_index"], "3");
+  EXPECT_EQ(eff["forcing.ocean.masked"], "zero");
+
+  std::string m = parse_error(minimal_with(both), dir.path);
+  EXPECT_HAS(m, "[forcing.wind]");
+  EXPECT_HAS(m, "kind = \"netcdf\" needs time.reference_date");
+  m = parse_error(dated + "[forcing.slope]\nkind = \"netcdf\"\nfile = \"storm.nc\"\n", dir.path);
+  EXPECT_HAS(m, "u_variable");
+  EXPECT_HAS(m, "the slope field has no default netCDF variable");
+  m = parse_error(dated + both + "depth_index = -1\n", dir.path);
+  EXPECT_HAS(m, "depth_index");
+  EXPECT_HAS(m, "an integer >= 0");
+  m = parse_error(dated + both + "depth_index = 1.5\n", dir.path);
+  EXPECT_HAS(m, "depth_index");
+  m = parse_error(dated + both + "masked = \"nearest\"\n", dir.path);
+  EXPECT_HAS(m, "one of error, zero");
+  m = parse_error(dated + both + "u_variable = \"\"\n", dir.path);
+  EXPECT_HAS(m, "u_variable");
+  EXPECT_HAS(m, "is empty");
+  m = parse_error(dated + "[forcing.wind]\nkind = \"netcdf\"\nfile = \"missing.nc\"\n", dir.path);
+  EXPECT_HAS(m, "missing.nc");
+  EXPECT_HAS(m, "is not a file");
+  m = parse_error(dated +
+                      "[forcing.wind]\nkind = \"gridded\"\nfile = \"storm.nc\"\n"
+                      "u_variable = \"u10\"\n",
+                  dir.path);
+  EXPECT_HAS(m, "does not apply here: only with kind = \"netcdf\"");
+  m = parse_error(dated + "[forcing.wind]\nkind = \"netcdf\"\n", dir.path);
+  EXPECT_HAS(m, "file");
+  EXPECT_HAS(m, "missing (required)");
 }
 
 // ---- counts and indices are checked integers, element counts are bounded (issue 10) ------------
