@@ -21,7 +21,8 @@ packages=(
   time
   # the Python package (python/, docs/python.md): xarray readers (both netCDF engines), floe
   # pictures (Pillow for GIF, ffmpeg for MP4), the pybind11 bindings and their pytest tests;
-  # netcdf-bin's ncdump checks that run output is netCDF-4
+  # netcdf-bin's ncdump checks that run output is netCDF-4; scripts/make-storm-forcing.py writes
+  # its ERA5/CMEMS-style files with python3-netcdf4 (checked by ncdump under ctest)
   python3-xarray python3-h5netcdf python3-netcdf4 python3-pil python3-pytest ffmpeg
   pybind11-dev python3-dev netcdf-bin
 )

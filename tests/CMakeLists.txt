@@ -56,3 +56,36 @@ if(verification_sources)
   qusi_test(qusi_verification_tests LABEL verification SOURCES ${verification_sources}
             DEPS ${QUSI_TEST_DEPS})
 endif()
+
+# The storm forcing script (scripts/make-storm-forcing.py) end to end: it writes an ERA5-style
+# wind file and a CMEMS-style ocean file into the build folder; tests/storm/check_storm_file.py
+# checks them with `ncdump -h` and netCDF4-python and writes the samples that independent reader
+# gives; the C++ reader (through a case file) must reproduce them.
+find_program(QUSI_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(QUSI_NCDUMP ncdump)
+if(QUSI_SYSTEM_PYTHON AND QUSI_NCDUMP)
+  set(storm_dir ${CMAKE_BINARY_DIR}/storm)
+  add_test(NAME storm-forcing-script
+    COMMAND ${QUSI_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/make-storm-forcing.py
+            --out ${storm_dir}/era5-storm.nc)
+  add_test(NAME storm-forcing-script-ocean
+    COMMAND ${QUSI_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/make-storm-forcing.py --ocean
+            --out ${storm_dir}/cmems-storm.nc)
+  add_test(NAME storm-forcing-ncdump
+    COMMAND ${QUSI_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/storm/check_storm_file.py
+            ${QUSI_NCDUMP} ${storm_dir}/era5-storm.nc ${storm_dir}/cmems-storm.nc
+            ${storm_dir}/expected.txt)
+  add_executable(qusi_storm_forcing_check storm/storm_forcing_check.cpp)
+  target_include_directories(qusi_storm_forcing_check PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(qusi_storm_forcing_check PRIVATE qusi_cases qusi_core GTest::gtest_main)
+  qusi_target_warnings(qusi_storm_forcing_check)
+  add_test(NAME storm-forcing-reader COMMAND qusi_storm_forcing_check)
+  set_tests_properties(storm-forcing-script PROPERTIES LABELS python FIXTURES_SETUP qusi_storm_file)
+  set_tests_properties(storm-forcing-script-ocean PROPERTIES LABELS python
+    FIXTURES_SETUP qusi_storm_file DEPENDS storm-forcing-script)
+  set_tests_properties(storm-forcing-ncdump PROPERTIES LABELS python
+    FIXTURES_REQUIRED qusi_storm_file FIXTURES_SETUP qusi_storm_expected)
+  set_tests_properties(storm-forcing-reader PROPERTIES LABELS python
+    FIXTURES_REQUIRED "qusi_storm_file;qusi_storm_expected"
+    ENVIRONMENT "QUSI_STORM_WIND=${storm_dir}/era5-storm.nc;QUSI_STORM_OCEAN=${storm_dir}/cmems-storm.nc;QUSI_STORM_EXPECTED=${storm_dir}/expected.txt")
+endif()
