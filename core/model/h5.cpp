@@ -433,6 +433,14 @@ bool Object::has_attribute(std::string_view name) const {
   return check(H5Aexists(id_.get(), n.c_str()), w, "cannot query the attribute") > 0;
 }
 
+Shape Object::attribute_shape(std::string_view name) const {
+  silence_hdf5();
+  const Where w{file_, path_, name};
+  const Handle attr = open_attribute(id_.get(), name, w);
+  const Handle space(check(H5Aget_space(attr.get()), w, "cannot read the attribute shape"));
+  return space_shape(space.get(), w);
+}
+
 void Object::write_attribute(std::string_view name, double value) {
   silence_hdf5();
   write_scalar_attribute(id_.get(), name, value, Where{file_, path_, name});

@@ -91,6 +91,9 @@ class Object {
   const std::string& path() const noexcept { return path_; }
 
   bool has_attribute(std::string_view name) const;
+  /// The shape of an attribute (empty for a scalar), read without its values: a reader of an
+  /// untrusted file bounds the element count before it reads them.
+  Shape attribute_shape(std::string_view name) const;
 
   /// Forget this handle without closing it, so that HDF5 writes nothing more to the file: after
   /// a failed write (a full disk), closing would flush metadata that may point at the data whose

@@ -274,6 +274,10 @@ struct Reader {
   std::optional<double> single(const h5::Object& o, std::string_view variable,
                                std::string_view attr, bool any_value = false) const {
     if (!o.has_attribute(attr)) return std::nullopt;
+    if (h5::element_count(o.attribute_shape(attr)) != 1) {
+      fail(variable, "attribute '" + std::string(attr) + "' is not a single value; allowed: one " +
+                         (any_value ? "number" : "finite number"));
+    }
     const std::vector<double> v = o.read_attribute<std::vector<double>>(attr);
     if (v.size() != 1 || (!any_value && !std::isfinite(v[0]))) {
       fail(variable, "attribute '" + std::string(attr) + "' holds " + std::to_string(v.size()) +
@@ -445,12 +449,14 @@ std::vector<double> fill_values(const Reader& r, const h5::Dataset& var, std::st
   std::vector<double> out;
   if (const auto f = r.single(var, vname, "_FillValue", true)) out.push_back(*f);
   if (var.has_attribute("missing_value")) {
-    const std::vector<double> m = var.read_attribute<std::vector<double>>("missing_value");
-    if (m.empty() || m.size() > NetcdfLimits::kMaxMissingValues) {
-      r.fail(vname, "attribute 'missing_value' holds " + std::to_string(m.size()) +
+    // Counted before it is read: an attribute may declare any number of values.
+    const std::size_t count = h5::element_count(var.attribute_shape("missing_value"));
+    if (count == 0 || count > NetcdfLimits::kMaxMissingValues) {
+      r.fail(vname, "attribute 'missing_value' holds " + std::to_string(count) +
                         " values; allowed: 1 to " +
                         std::to_string(NetcdfLimits::kMaxMissingValues));
     }
+    const std::vector<double> m = var.read_attribute<std::vector<double>>("missing_value");
     out.insert(out.end(), m.begin(), m.end());
   }
   return out;

@@ -620,6 +620,26 @@ TEST(NetcdfForcing, ErrorsNameTheFileTheVariableAndTheKey) {
              "variable 'v10': has dimensions (time=1, lat=2, lon2=3); it must have those of "
              "'u10' (time=1, lat=2, lon=2)");
 
+  // Too many missing values, and a scale_factor that is not one number: counted, never read.
+  Spec many;
+  many.extra = [](NcFile&, hid_t u, hid_t) {
+    const hsize_t n = 17;
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    const hid_t a = H5Acreate2(u, "missing_value", H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+    const std::vector<double> values(17, -1.0);
+    H5Awrite(a, H5T_NATIVE_DOUBLE, values.data());
+    H5Aclose(a);
+    H5Sclose(space);
+  };
+  m = error(write(dir.path / "many.nc", many), config(""));
+  EXPECT_HAS(m, "variable 'u10': attribute 'missing_value' holds 17 values; allowed: 1 to 16");
+  Spec nan_scale;
+  nan_scale.extra = [](NcFile&, hid_t u, hid_t) {
+    NcFile::number(u, "scale_factor", std::nan(""));
+  };
+  m = error(write(dir.path / "nanscale.nc", nan_scale), config(""));
+  EXPECT_HAS(m, "variable 'u10': attribute 'scale_factor' holds 1 value(s) (not finite)");
+
   // A classic netCDF-3 file.
   const fs::path p3 = dir.path / "classic.nc";
   {
