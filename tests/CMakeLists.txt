@@ -88,4 +88,16 @@ if(QUSI_SYSTEM_PYTHON AND QUSI_NCDUMP)
   set_tests_properties(storm-forcing-reader PROPERTIES LABELS python
     FIXTURES_REQUIRED "qusi_storm_file;qusi_storm_expected"
     ENVIRONMENT "QUSI_STORM_WIND=${storm_dir}/era5-storm.nc;QUSI_STORM_OCEAN=${storm_dir}/cmems-storm.nc;QUSI_STORM_EXPECTED=${storm_dir}/expected.txt")
+  # The same files rewritten by xarray's h5netcdf engine (variable-length text attributes, no
+  # libnetcdf): the same samples.
+  add_test(NAME storm-forcing-h5netcdf
+    COMMAND ${QUSI_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/storm/rewrite_h5netcdf.py
+            ${storm_dir}/era5-storm.nc ${storm_dir}/era5-storm-h5netcdf.nc
+            ${storm_dir}/cmems-storm.nc ${storm_dir}/cmems-storm-h5netcdf.nc)
+  add_test(NAME storm-forcing-reader-h5netcdf COMMAND qusi_storm_forcing_check)
+  set_tests_properties(storm-forcing-h5netcdf PROPERTIES LABELS python
+    FIXTURES_REQUIRED qusi_storm_file FIXTURES_SETUP qusi_storm_h5netcdf)
+  set_tests_properties(storm-forcing-reader-h5netcdf PROPERTIES LABELS python
+    FIXTURES_REQUIRED "qusi_storm_h5netcdf;qusi_storm_expected"
+    ENVIRONMENT "QUSI_STORM_WIND=${storm_dir}/era5-storm-h5netcdf.nc;QUSI_STORM_OCEAN=${storm_dir}/cmems-storm-h5netcdf.nc;QUSI_STORM_EXPECTED=${storm_dir}/expected.txt")
 endif()
