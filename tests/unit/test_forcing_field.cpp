@@ -304,6 +304,45 @@ TEST(GriddedField, PointsOutsideTheBoxAreErrorsNamingThePoint) {
   EXPECT_NEAR(field.sample_en(at(40.0, 60.0), 0.0).x(), kU(40.0, 60.0, 0.0), kLinearTol);
 }
 
+// A mask (GridData::valid) drops nodes out of the bilinear weights: the weights of the valid
+// nodes are renormalised, a masked node's value (even a NaN fill) is never used, a cell of
+// masked nodes is an error naming the point and the record (or zero with MaskedPoints::zero),
+// and a mask of the wrong size is refused.
+TEST(GriddedField, MaskedNodesDropOutOfTheWeights) {
+  // 2 x 2 nodes, two records 100 s apart. Record 0: u = 1, 2 (south row), 3, NaN (north row,
+  // the NaN masked). Record 1: every node masked.
+  GridData d{{0.0, 1.0},
+             {0.0, 1.0},
+             {0.0, 100.0},
+             {1.0, 2.0, 3.0, std::nan(""), 9.0, 9.0, 9.0, 9.0},
+             std::vector<double>(8, 0.0),
+             {1, 1, 1, 0, 0, 0, 0, 0}};
+  const GriddedField f(d, "m.h5", "ocean");
+  const auto at = [](double lon, double lat) {
+    return geom::unit_from_lonlat({geom::deg_to_rad(lon), geom::deg_to_rad(lat)});
+  };
+  // Centre: weights 1/4 each; the masked one drops, the others become 1/3.
+  EXPECT_NEAR(f.sample_en(at(0.5, 0.5), 0.0).x(), (1.0 + 2.0 + 3.0) / 3.0, 1e-12);
+  EXPECT_NEAR(f.sample_en(at(0.0, 0.0), 0.0).x(), 1.0, 1e-12);
+  // (0.75, 0.25): weights 0.1875 (SW, 1), 0.5625 (SE, 2), 0.0625 (NW, 3), 0.1875 (NE, masked).
+  EXPECT_NEAR(f.sample_en(at(0.75, 0.25), 0.0).x(),
+              (0.1875 * 1.0 + 0.5625 * 2.0 + 0.0625 * 3.0) / (0.1875 + 0.5625 + 0.0625), 1e-12);
+  // Record 1 has no valid node: an error at its time and between the records.
+  for (const double t : {100.0, 50.0}) {
+    const std::string m = input_error_of([&] { (void)f.sample_en(at(0.5, 0.5), t); });
+    EXPECT_NE(m.find("ocean: point (lon 0.5 deg, lat 0.5 deg) has no valid grid node around it "
+                     "in record 1 of 'm.h5'"),
+              std::string::npos)
+        << m;
+  }
+  const GriddedField z(d, "m.h5", "ocean", MaskedPoints::zero);
+  EXPECT_EQ(z.sample_en(at(0.5, 0.5), 100.0), Vec2(0.0, 0.0));
+  EXPECT_NEAR(z.sample_en(at(0.5, 0.5), 50.0).x(), 0.5 * 2.0, 1e-12);  // half of record 0
+  d.valid.pop_back();
+  const std::string size = input_error_of([&] { (void)GriddedField(d, "m.h5", "ocean"); });
+  EXPECT_NE(size.find("has a mask of 7 flags"), std::string::npos) << size;
+}
+
 TEST(GriddedField, AxesLocateTheCellHoldingEachPoint) {
   std::mt19937_64 rng(5);
   // Longitudes within 1e-7 of a step of uniform (as rounding to stored decimals leaves them):
