@@ -1,6 +1,7 @@
 // qusi run CASE.toml [--integrator NAME] [--dt S] [--t-end S] [--out FILE.h5] [--overwrite]
 //                    [--force-dt] [--restart FILE.h5 [--frame K]] [--check-contacts]
-//                    [--strict] [--budget-tolerance F] [--threads N] [--quiet]
+//                    [--strict] [--budget-tolerance F] [--threads N] [--set KEY=VALUE]...
+//                    [--quiet]
 #include <unistd.h>
 
 #include <cmath>
@@ -32,6 +33,7 @@ void register_run(CLI::App& app, Commands& commands) {
     int threads = 0;
     bool overwrite = false, force_dt = false, quiet = false, check_contacts = false;
     bool strict = false;
+    std::vector<std::string> set;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("CASE", args->case_file, "Case file (TOML), or the name of a shipped case")
@@ -62,20 +64,30 @@ void register_run(CLI::App& app, Commands& commands) {
                   "Threads of the run (default: every core, or OMP_NUM_THREADS); results are "
                   "bitwise the same for any count")
       ->check(CLI::Range(1, 1024));
+  cmd->add_option("--set", args->set,
+                  "KEY=VALUE: change a case key before the case is checked, e.g. "
+                  "bond.tensile_strength_Pa=-2e5 (repeatable; VALUE is a TOML value; a relative "
+                  "path is relative to the working folder; docs/cli.md)")
+      ->allow_extra_args(false);
   cmd->add_flag("--quiet", args->quiet, "No progress bar or summary");
   cmd->callback([args, &commands] {
     commands.action = [args] {
       if (args->threads > 0) model::set_thread_count(args->threads);
       // A path to a case file, or the name of a case shipped with the program (qusi list cases).
       const bool is_file = std::filesystem::exists(args->case_file);
+      std::vector<cases::CaseOverride> overrides;
+      for (const std::string& text : args->set) {
+        overrides.push_back(cases::parse_case_override(text, "override"));
+      }
       std::optional<cases::CaseConfig> shipped;
-      if (!is_file) shipped = cases::find_case(args->case_file);
+      if (!is_file) shipped = cases::find_case(args->case_file, overrides);
       if (!is_file && !shipped) {
         throw InputError(args->case_file +
                          ": no such case file, and no shipped case of that name "
                          "(qusi list cases)");
       }
-      const cases::CaseConfig config = is_file ? cases::read_case_file(args->case_file) : *shipped;
+      const cases::CaseConfig config =
+          is_file ? cases::read_case_file(args->case_file, overrides) : *shipped;
       RunOptions opt;
       if (!args->integrator.empty()) opt.integrator = args->integrator;
       if (args->dt > 0) opt.dt_s = args->dt;
@@ -90,24 +102,7 @@ void register_run(CLI::App& app, Commands& commands) {
       if (args->budget_tolerance > 0) opt.budget_tolerance = args->budget_tolerance;
       opt.progress = !args->quiet && isatty(fileno(stderr));
       const RunSummary s = run_case(config, opt);
-      if (!args->quiet) {
-        std::cout << "case " << config.name << ": " << s.steps << " steps to t = " << s.t_end_s
-                  << " s with " << s.integrator << " in " << std::setprecision(3) << s.wall_s
-                  << " s (" << (s.wall_s > 0 ? static_cast<double>(s.steps) / s.wall_s : 0.0)
-                  << " steps/s, " << model::thread_count() << " threads)\n"
-                  << "  output " << s.output.string() << " (" << s.frames << " frames); bonds "
-                  << s.bonds_initial << " -> " << s.bonds_final << "\n"
-                  << "  energy budget: max |residual| = " << s.max_abs_residual_J << " J ("
-                  << s.residual_fraction << " of the largest budget term)\n"
-                  << "  contacts: largest overlap " << 100.0 * s.max_overlap_fraction
-                  << " % of the smaller element (mean at the end "
-                  << 100.0 * s.mean_overlap_fraction << " %)";
-        if (std::isfinite(s.live_dt_limit_s)) {
-          std::cout << "; stiffness limit 1/omega from the live contacts " << s.live_dt_limit_s
-                    << " s (at the start " << s.dt_limit_s << " s)";
-        }
-        std::cout << "\n";
-      }
+      if (!args->quiet) std::cout << run_summary_text(config.name, s);
       for (const std::string& w : s.warnings) std::cerr << "qusi: warning: " << w << "\n";
       if (s.interrupted) {
         std::cerr << "qusi: run interrupted; the state at the stop is saved in "

@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
 #include <sstream>
 
@@ -218,6 +219,26 @@ class Recorder final : public integrators::StepObserver {
 };
 
 }  // namespace
+
+std::string run_summary_text(const std::string& case_name, const RunSummary& s) {
+  std::ostringstream out;
+  out << "case " << case_name << ": " << s.steps << " steps to t = " << s.t_end_s << " s with "
+      << s.integrator << " in " << std::setprecision(3) << s.wall_s << " s ("
+      << (s.wall_s > 0 ? static_cast<double>(s.steps) / s.wall_s : 0.0) << " steps/s, "
+      << model::thread_count() << " threads)\n"
+      << "  output " << s.output.string() << " (" << s.frames << " frames); bonds "
+      << s.bonds_initial << " -> " << s.bonds_final << "\n"
+      << "  energy budget: max |residual| = " << s.max_abs_residual_J << " J ("
+      << s.residual_fraction << " of the largest budget term)\n"
+      << "  contacts: largest overlap " << 100.0 * s.max_overlap_fraction
+      << " % of the smaller element (mean at the end " << 100.0 * s.mean_overlap_fraction << " %)";
+  if (std::isfinite(s.live_dt_limit_s)) {
+    out << "; stiffness limit 1/omega from the live contacts " << s.live_dt_limit_s
+        << " s (at the start " << s.dt_limit_s << " s)";
+  }
+  out << "\n";
+  return out.str();
+}
 
 double largest_budget_term_J(const RunSummary& s) {
   return std::max({std::abs(s.initial.total_J()), std::abs(s.final.total_J()), s.final.inputs_J(),

@@ -8,6 +8,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cases/case_config.hpp"
@@ -72,7 +73,16 @@ struct RunSummary {
   /// the run was stopped before t_end by a check.
   bool checks_failed = false;
   std::string stop_reason;
+  /// Named scalar results of the case's diagnostics, in a fixed order; empty when the case has
+  /// none. (The arch diagnostics fill it: arch_formed (0/1), arch_formation_time_s (NaN if
+  /// none), arch_position_m, mean_area_flux_m2_s, max_stress_Pa, failed_bond_fraction.) The
+  /// ensembles write every entry into their summary (docs/ensembles.md).
+  std::vector<std::pair<std::string, double>> diagnostics;
 };
+
+/// What `qusi run` prints after a run (steps, wall time, output, bonds, energy budget,
+/// contacts), without the warnings; the ensembles write the same into each member's log.
+std::string run_summary_text(const std::string& case_name, const RunSummary& s);
 
 /// The scale the budget residual is measured against: the largest of |E(0)|, |E(t_end)|, the
 /// inputs and the losses at the end.

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -1069,8 +1070,135 @@ std::vector<std::pair<std::string, std::string>> CaseConfig::effective_parameter
 
 namespace {
 
+// ---- overrides ---------------------------------------------------------------------------------
+
+// The free-form tables whose keys an override may add (their readers check the keys).
+constexpr std::array<std::string_view, 2> kFreeFormTables{"time.integrator_options",
+                                                          "elements.params"};
+
+std::vector<std::string> override_keys() {
+  std::vector<std::string> out;
+  for (const CaseKey& k : case_keys()) {
+    if (k.table == "elements.set") continue;
+    std::string full = k.table + "." + k.key;
+    if (std::find(out.begin(), out.end(), full) == out.end()) out.push_back(std::move(full));
+  }
+  return out;
+}
+
+// The documented key of a dotted override key (its first definition), or nullptr for a key of
+// a free-form table.
+const CaseKey* override_key_info(std::string_view key) {
+  for (const CaseKey& k : case_keys()) {
+    if (k.table == "elements.set") continue;
+    if (key.size() == k.table.size() + 1 + k.key.size() &&
+        key.substr(0, k.table.size()) == k.table && key[k.table.size()] == '.' &&
+        key.substr(k.table.size() + 1) == k.key) {
+      return &k;
+    }
+  }
+  return nullptr;
+}
+
+bool in_free_form_table(std::string_view key) {
+  for (std::string_view t : kFreeFormTables) {
+    if (key.size() > t.size() + 1 && key.substr(0, t.size()) == t && key[t.size()] == '.' &&
+        key.substr(t.size() + 1).find('.') == std::string_view::npos) {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string toml_basic_string(std::string_view s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(ch));
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
+// Parses "v = TEXT" with the override's name as the TOML source, so that every node it makes
+// names the override in messages (toml_util::at); nullopt when TEXT is not a TOML value.
+std::optional<toml::table> parse_value(const std::string& text, const std::string& source,
+                                       std::string* why) {
+  try {
+    toml::table doc = toml::parse("v = " + text + "\n", source);
+    if (doc.size() == 1 && doc.contains("v")) return doc;
+    if (why != nullptr) *why = "more than one value";
+  } catch (const toml::parse_error& e) {
+    if (why != nullptr) *why = std::string(e.description());
+  }
+  return std::nullopt;
+}
+
+// Applies one override to the parsed case table (see CaseOverride).
+void apply_override(toml::table& root, const CaseOverride& o, const std::string& file) {
+  check_override_key(o.key, file + ": " + o.origin);
+  const CaseKey* info = override_key_info(o.key);
+  const std::string source = file + ": " + o.origin + " '" + o.key + "'";
+  const bool stringy =
+      info == nullptr ? o.key.rfind("time.integrator_options.", 0) == 0
+                      : (info->type == "name" || info->type == "string" || info->type == "path");
+  std::string why;
+  std::optional<toml::table> doc = parse_value(o.value, source, &why);
+  if (!doc && stringy) doc = parse_value(toml_basic_string(o.value), source, nullptr);
+  if (!doc) {
+    throw InputError(source + ": " + in_quotes(o.value) + " is not a TOML value (" + why +
+                     "); allowed: " + (info != nullptr ? info->allowed : "a TOML value"));
+  }
+  if (info != nullptr && info->type == "path") {
+    // A relative path in an override is relative to the override's folder (the working folder
+    // for qusi run --set, the spec's folder in an ensemble), not to the case file's.
+    if (const auto* str = doc->get("v")->as_string(); str != nullptr && !str->get().empty()) {
+      const std::filesystem::path p(str->get());
+      if (p.is_relative()) {
+        const std::filesystem::path base =
+            o.base_dir.empty() ? std::filesystem::current_path() : o.base_dir;
+        doc = parse_value(
+            toml_basic_string(std::filesystem::absolute(base / p).lexically_normal().string()),
+            source, nullptr);
+      }
+    }
+  }
+  // Walk (and make) the tables of the key path.
+  toml::table* t = &root;
+  std::string_view rest = o.key;
+  std::string walked;
+  while (true) {
+    const std::size_t dot = rest.find('.');
+    if (dot == std::string_view::npos) break;
+    const std::string part(rest.substr(0, dot));
+    walked += (walked.empty() ? "" : ".") + part;
+    toml::node* n = t->get(part);
+    if (n == nullptr) {
+      t = t->insert_or_assign(part, toml::table{}).first->second.as_table();
+    } else if (toml::table* sub = n->as_table()) {
+      t = sub;
+    } else {
+      throw InputError(source + ": " + file + " has " + std::string(tu::type_name(*n)) + " at '" +
+                       walked + "', not a [" + walked + "] table; allowed: a key of a table");
+    }
+    rest.remove_prefix(dot + 1);
+  }
+  toml::node& value = *doc->get("v");
+  // The key carries the override's source too, so that a reader's unknown-key message names it.
+  toml::key k(rest, value.source());
+  value.visit([&](auto& v) { t->insert_or_assign(std::move(k), std::move(v)); });
+}
+
 CaseConfig parse_case(std::string_view text, std::string_view source_name,
-                      const std::filesystem::path& base_dir, bool program_elements) {
+                      const std::filesystem::path& base_dir, bool program_elements,
+                      std::span<const CaseOverride> overrides = {}) {
   CaseConfig c;
   c.source = std::filesystem::path(source_name);
   c.base_dir = base_dir;
@@ -1085,11 +1213,77 @@ CaseConfig parse_case(std::string_view text, std::string_view source_name,
       << "; allowed: a complete TOML document (docs/case-format.md)";
     throw InputError(m.str());
   }
+  for (const CaseOverride& o : overrides) apply_override(root, o, file);
   Parser(c, root, file, program_elements).run();
   return c;
 }
 
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw InputError(path.string() + ": cannot open case file; allowed: a readable TOML file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 }  // namespace
+
+void check_override_key(std::string_view key, std::string_view origin) {
+  if (override_key_info(key) != nullptr || in_free_form_table(key)) return;
+  const std::vector<std::string> all = override_keys();
+  std::vector<std::string_view> names(all.begin(), all.end());
+  std::string allowed;
+  // The keys of the named table, when there is one; otherwise every table.
+  const std::size_t dot = key.rfind('.');
+  const std::string_view table = dot == std::string_view::npos ? "" : key.substr(0, dot);
+  std::vector<std::string_view> in_table;
+  for (const CaseKey& k : case_keys()) {
+    if (k.table == table && std::find(in_table.begin(), in_table.end(), k.key) == in_table.end())
+      in_table.push_back(k.key);
+  }
+  if (!in_table.empty()) {
+    allowed = "a key of [" + std::string(table) + "]: " + tu::join(in_table);
+  } else {
+    std::vector<std::string_view> tables;
+    for (const TableDef& t : table_defs()) {
+      if (t.special != Special::element_sets) tables.push_back(t.path);
+    }
+    allowed = "TABLE.KEY with TABLE one of " + tu::join(tables) +
+              " (docs/case-format.md; [[elements.set]] keys cannot be overridden)";
+  }
+  std::string m = std::string(origin) + " '" + std::string(key) + "': unknown key";
+  if (key.empty()) m = std::string(origin) + ": empty key";
+  const std::string_view near = tu::nearest(key, names);
+  if (!near.empty() && !key.empty()) m += "; did you mean '" + std::string(near) + "'?";
+  throw InputError(m + "; allowed: " + allowed);
+}
+
+CaseOverride parse_case_override(std::string_view text, std::string origin) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string_view::npos || eq == 0) {
+    throw InputError(origin + " '" + std::string(text) +
+                     "': not KEY=VALUE; allowed: a dotted case key, '=', a TOML value (e.g. "
+                     "bond.tensile_strength_Pa=-2e5)");
+  }
+  CaseOverride o;
+  o.key = std::string(text.substr(0, eq));
+  o.value = std::string(text.substr(eq + 1));
+  o.origin = std::move(origin);
+  check_override_key(o.key, o.origin);
+  return o;
+}
+
+CaseConfig read_case_file(const std::filesystem::path& path,
+                          std::span<const CaseOverride> overrides) {
+  return parse_case(read_text(path), path.string(), path.parent_path(), false, overrides);
+}
+
+CaseConfig parse_case_file(std::string_view text, std::string_view source_name,
+                           const std::filesystem::path& base_dir,
+                           std::span<const CaseOverride> overrides) {
+  return parse_case(text, source_name, base_dir, false, overrides);
+}
 
 CaseConfig parse_case_file(std::string_view text, std::string_view source_name,
                            const std::filesystem::path& base_dir) {
@@ -1102,12 +1296,7 @@ CaseConfig parse_case_settings(std::string_view text, std::string_view source_na
 }
 
 CaseConfig read_case_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw InputError(path.string() + ": cannot open case file; allowed: a readable TOML file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_case_file(ss.str(), path.string(), path.parent_path());
+  return parse_case_file(read_text(path), path.string(), path.parent_path());
 }
 
 namespace {

@@ -164,6 +164,47 @@ CaseConfig parse_case_settings(std::string_view text, std::string_view source_na
 /// Read and parse a case file; relative paths are resolved against its folder.
 CaseConfig read_case_file(const std::filesystem::path& path);
 
+/// One change to a case file's TOML before it is validated (`qusi run --set KEY=VALUE`, the
+/// ensembles' `set` and `[[vary]]`, docs/cli.md): `key` is a dotted path of tables and a key
+/// ("bond.tensile_strength_Pa", "forcing.wind.north", "time.integrator_options.rtol"), `value`
+/// a TOML value as text ("2e5", "true", "\"rk4\"", "[1, 2]"). Applied to the parsed table before
+/// the reader sees it, so every check of the format applies to overridden values too, and an
+/// error in one names the override instead of a line of the file.
+struct CaseOverride {
+  std::string key;
+  std::string value;  ///< TOML value text; see parse_case_override for unquoted strings
+  /// A relative path given to a path key (elements.file, a gridded forcing file) is resolved
+  /// against this folder, not the case file's (empty: the working folder).
+  std::filesystem::path base_dir;
+  /// How errors name the override's origin, e.g. "override" (qusi run --set) or
+  /// "ens.toml:12: [[vary]] 1" (an ensemble spec); the message then reads
+  /// "<case>: <origin> 'KEY': ...".
+  std::string origin = "override";
+};
+
+/// "KEY=VALUE" as given on the command line (the first '=' splits). VALUE is a TOML value; where
+/// the key takes a string (a name, string or path: case_keys() type) and VALUE is not valid TOML,
+/// it is taken as that string, so `--set elements.file=mesh.toml` needs no quotes. InputError
+/// (naming the text, the unknown key and the nearest valid one) for a malformed or unknown key.
+CaseOverride parse_case_override(std::string_view text, std::string origin = "override");
+
+/// Throws InputError when key is not a key a case file can hold: a fixed key of case_keys()
+/// ("table.key"), or a key of the free-form tables time.integrator_options and elements.params.
+/// [[elements.set]] keys cannot be overridden (they live in an array of tables). The message is
+/// "<origin> 'KEY': unknown key; did you mean 'NEAREST'?; allowed: ...".
+void check_override_key(std::string_view key, std::string_view origin = "override");
+
+/// read_case_file with overrides applied, in order (a later one replaces an earlier one of the
+/// same key). Error messages of an overridden value start with the case file's name and name the
+/// override: "CASE.toml: override 'bond.tensile_strength_Pa': [bond]: key ...: 2e+05 is out of
+/// range; allowed: a number < 0".
+CaseConfig read_case_file(const std::filesystem::path& path,
+                          std::span<const CaseOverride> overrides);
+/// parse_case_file with overrides (see read_case_file).
+CaseConfig parse_case_file(std::string_view text, std::string_view source_name,
+                           const std::filesystem::path& base_dir,
+                           std::span<const CaseOverride> overrides);
+
 /// The world described by a case: elements built (file, lattice or builder) on the case's
 /// sphere, [[elements.set]] applied in order (indices checked here, where the element count is
 /// known), motions (coast elements fixed unless a set says otherwise), initial and prescribed

@@ -33,11 +33,12 @@ std::span<const EmbeddedCase> embedded_cases() noexcept {
   return detail::kEmbeddedCases;
 }
 
-std::optional<CaseConfig> find_case(std::string_view name) {
+std::optional<CaseConfig> find_case(std::string_view name,
+                                    std::span<const CaseOverride> overrides) {
   for (const EmbeddedCase& c : embedded_cases()) {
     if (name_of(c) != name) continue;
     const std::filesystem::path file = file_of(c);
-    CaseConfig config = parse_case_file(c.text, file.string(), file.parent_path());
+    CaseConfig config = parse_case_file(c.text, file.string(), file.parent_path(), overrides);
     config.source = file;
     return config;
   }

@@ -20,8 +20,10 @@ struct EmbeddedCase {
 std::span<const EmbeddedCase> embedded_cases() noexcept;
 
 /// Parse an embedded case by its case name ([case] name). Relative paths in it (element files,
-/// forcing files) resolve against the repository's cases/ folder as recorded at build time.
-std::optional<CaseConfig> find_case(std::string_view name);
+/// forcing files) resolve against the repository's cases/ folder as recorded at build time;
+/// overrides apply as in read_case_file.
+std::optional<CaseConfig> find_case(std::string_view name,
+                                    std::span<const CaseOverride> overrides = {});
 
 /// Names of every embedded case, sorted.
 std::vector<std::string> case_names();

@@ -92,6 +92,13 @@ std::string format_number(double value) {
 }
 
 Site at(Site site, const toml::node& node) noexcept {
+  // A node parsed from another source than the file (a command-line override of a case key,
+  // cases/case_config.hpp CaseOverride) is named by that source, which has no line of the file.
+  if (const auto& path = node.source().path; path && *path != site.file) {
+    site.file = *path;
+    site.line = 0;
+    return site;
+  }
   const int line = line_of(node);
   if (line > 0) site.line = line;
   return site;
@@ -192,7 +199,12 @@ void check_keys(const toml::table& t, std::span<const std::string_view> keys, co
   }
   if (first == nullptr) return;
   Site s = with_key(site, first->str());
-  if (line_of(*first) > 0) s.line = line_of(*first);
+  if (const auto& path = first->source().path; path && *path != site.file) {
+    s.file = *path;  // a key added by an override (see at())
+    s.line = 0;
+  } else if (line_of(*first) > 0) {
+    s.line = line_of(*first);
+  }
   if (keys.empty()) fail(s, "unknown key; this table takes no keys", "");
   fail(s, "unknown key; did you mean '" + std::string(nearest(first->str(), keys)) + "'?",
        "one of " + join(keys));

@@ -47,7 +47,9 @@ struct Site {
   int line = 0;            ///< 0: unknown
 };
 
-/// The site with the line of a node (or key).
+/// The site with the line of a node (or key). A node whose source is another file than
+/// site.file (a command-line override: its source is named after it) gets that source as the
+/// file and no line.
 Site at(Site site, const toml::node& node) noexcept;
 /// The site with another key (the line is kept).
 Site with_key(Site site, std::string_view key) noexcept;
