@@ -64,6 +64,20 @@ if(NOT QUSI_BUILD_FUZZ)
   find_package(box2d 2.4 REQUIRED)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)
+  # Ensembles over MPI ranks (qusi ensemble, docs/ensembles.md): on by default where OpenMPI's
+  # C bindings are found (Debian: libopenmpi-dev, and openmpi-bin for mpirun). Off: the
+  # members run one after another and the mpirun tests fail, saying why.
+  find_package(MPI COMPONENTS C)
+  set(qusi_mpi_default OFF)
+  if(MPI_C_FOUND)
+    set(qusi_mpi_default ON)
+  endif()
+  option(QUSI_MPI "Run qusi ensemble's members over MPI ranks" ${qusi_mpi_default})
+  if(QUSI_MPI AND NOT MPI_C_FOUND)
+    message(FATAL_ERROR "QUSI_MPI=ON but MPI (C) was not found: install libopenmpi-dev "
+                        "openmpi-bin (scripts/install-deps.sh), or configure with -DQUSI_MPI=OFF")
+  endif()
+  message(STATUS "QuSI ensembles over MPI (QUSI_MPI): ${QUSI_MPI}")
 endif()
 
 # Every target includes from the repository root: #include "core/geom/polygon.hpp".

@@ -11,6 +11,7 @@ void register_commands(CLI::App& app, Commands& commands) {
   register_suite(app, commands);
   register_compare(app, commands);
   register_plot(app, commands);
+  register_ensemble(app, commands);
 }
 
 }  // namespace qusi::app

@@ -20,6 +20,7 @@ void register_mesh(CLI::App& app, Commands& commands);
 void register_suite(CLI::App& app, Commands& commands);
 void register_compare(CLI::App& app, Commands& commands);
 void register_plot(CLI::App& app, Commands& commands);
+void register_ensemble(CLI::App& app, Commands& commands);
 
 /// Adds every subcommand (one line each in commands.cpp).
 void register_commands(CLI::App& app, Commands& commands);

@@ -13,6 +13,9 @@ packages=(
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   # element generation (meshgen/): projections, Delaunay, GSHHG coastlines
   libproj-dev libcgal-dev gmt-gshhg-low gmt-gshhg-high
+  # ensembles over MPI ranks (qusi ensemble, docs/ensembles.md): OpenMPI's headers and
+  # libraries for the build (QUSI_MPI), and mpirun for the runs and their tests
+  libopenmpi-dev openmpi-bin
   # fuzzing (scripts/fuzz.sh, docs/fuzzing.md): clang 14 and its libFuzzer/sanitizer runtimes
   clang libclang-rt-14-dev
   # reports (run with /usr/bin/python3)
