@@ -1,4 +1,5 @@
 """python -m qusi plot RUN.h5 --out DIR [--times T1,T2,...] [--color FIELD] [--animate gif|mp4|none]
+python -m qusi ensemble-plots DIR [--out PLOTS]   (qusi.ensemble, docs/ensembles.md)
 
 Writes DIR/snapshot-<t>s.png for each time (default: the first and the last frame; all with the
 same colour limits and axes) and DIR/animation.gif or .mp4. Exit codes as qusi's
@@ -50,7 +51,28 @@ def _parser():
                     help="--watch: seconds between looks at the file (> 0; default 2)")
     pp.add_argument("--stale", type=float, default=120.0, metavar="S",
                     help="--watch: stop after S seconds without a new frame (> 0; default 120)")
+    ep = sub.add_parser("ensemble-plots", help="pictures of an ensemble run by qusi ensemble",
+                        description="Draw an ensemble's area-flux curves, its arch against the "
+                        "varied keys and the spread over the seeds (docs/ensembles.md) into "
+                        "DIR/plots. Exit codes: 0 ok, 1 internal error, 2 bad input.")
+    ep.add_argument("dir", metavar="DIR", help="the --out folder of qusi ensemble")
+    ep.add_argument("--out", default=None, metavar="PLOTS",
+                    help="output directory (default DIR/plots; created)")
+    ep.add_argument("--quiet", action="store_true", help="do not print the files written")
     return p
+
+
+def ensemble_plots_command(args):
+    from . import ensemble
+
+    try:
+        paths = ensemble.make_plots(args.dir, args.out)
+    except ensemble.BadEnsemble as e:
+        raise BadInput(str(e)) from None
+    if not args.quiet:
+        for p in paths:
+            print(p)
+    return EXIT_OK
 
 
 def _open_run(path):
@@ -172,10 +194,12 @@ def main(argv=None):
     try:
         if args.command == "plot":
             return plot_command(args)
+        if args.command == "ensemble-plots":
+            return ensemble_plots_command(args)
     except BadInput as e:
-        sys.stderr.write(f"qusi plot: error: {e}\n")
+        sys.stderr.write(f"qusi {args.command}: error: {e}\n")
         return EXIT_BAD_INPUT
     except Exception as e:  # noqa: BLE001 - an unexpected failure is an internal error
-        sys.stderr.write(f"qusi plot: internal error: {type(e).__name__}: {e}\n")
+        sys.stderr.write(f"qusi {args.command}: internal error: {type(e).__name__}: {e}\n")
         return EXIT_INTERNAL
     return EXIT_INTERNAL
