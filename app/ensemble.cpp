@@ -47,10 +47,9 @@ std::string value_text(const toml::node& n) {
   if (const auto* f = n.as_floating_point()) return tu::format_number(f->get());
   if (const auto* i = n.as_integer()) return std::to_string(i->get());
   if (const auto* b = n.as_boolean()) return b->get() ? "true" : "false";
+  if (const auto* s = n.as_string()) return tu::basic_string(s->get());
   std::ostringstream os;
-  if (const auto* s = n.as_string()) {
-    os << *s;
-  } else if (const auto* a = n.as_array()) {
+  if (const auto* a = n.as_array()) {
     os << *a;
   } else if (const auto* t = n.as_table()) {
     os << toml::toml_formatter(*t, toml::format_flags::none);

@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -713,7 +712,7 @@ class Parser {
     const toml::table* t = nullptr;
     if (node != nullptr) {
       t = &tu::read_table(*node, site, "a " + label + " table");
-      site.line = tu::line_of(*t);
+      site = tu::at(site, *t);  // its line, or the override that made it
     }
     if (def.path == "coast.strength") {
       // Coast bonds have their own strength (Sect. 2.5); a key not given takes [bond]'s value.
@@ -1110,23 +1109,6 @@ bool in_free_form_table(std::string_view key) {
   return false;
 }
 
-std::string toml_basic_string(std::string_view s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(ch));
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
-}
-
 // Parses "v = TEXT" with the override's name as the TOML source, so that every node it makes
 // names the override in messages (toml_util::at); nullopt when TEXT is not a TOML value.
 std::optional<toml::table> parse_value(const std::string& text, const std::string& source,
@@ -1151,7 +1133,7 @@ void apply_override(toml::table& root, const CaseOverride& o, const std::string&
                       : (info->type == "name" || info->type == "string" || info->type == "path");
   std::string why;
   std::optional<toml::table> doc = parse_value(o.value, source, &why);
-  if (!doc && stringy) doc = parse_value(toml_basic_string(o.value), source, nullptr);
+  if (!doc && stringy) doc = parse_value(tu::basic_string(o.value), source, nullptr);
   if (!doc) {
     throw InputError(source + ": " + in_quotes(o.value) + " is not a TOML value (" + why +
                      "); allowed: " + (info != nullptr ? info->allowed : "a TOML value"));
@@ -1165,7 +1147,7 @@ void apply_override(toml::table& root, const CaseOverride& o, const std::string&
         const std::filesystem::path base =
             o.base_dir.empty() ? std::filesystem::current_path() : o.base_dir;
         doc = parse_value(
-            toml_basic_string(std::filesystem::absolute(base / p).lexically_normal().string()),
+            tu::basic_string(std::filesystem::absolute(base / p).lexically_normal().string()),
             source, nullptr);
       }
     }
@@ -1181,7 +1163,12 @@ void apply_override(toml::table& root, const CaseOverride& o, const std::string&
     walked += (walked.empty() ? "" : ".") + part;
     toml::node* n = t->get(part);
     if (n == nullptr) {
-      t = t->insert_or_assign(part, toml::table{}).first->second.as_table();
+      // A table the file does not have, made with the override's source (parsed from it), so
+      // that a problem of the table itself names the override too.
+      std::optional<toml::table> empty = parse_value("{}", source, nullptr);
+      toml::table& fresh = *empty->get("v")->as_table();
+      toml::key key(part, fresh.source());
+      t = t->insert_or_assign(std::move(key), std::move(fresh)).first->second.as_table();
     } else if (toml::table* sub = n->as_table()) {
       t = sub;
     } else {

@@ -25,7 +25,7 @@ file(GLOB property_sources CONFIGURE_DEPENDS property/*.cpp)
 file(GLOB crosscheck_sources CONFIGURE_DEPENDS crosscheck/*.cpp)
 file(GLOB verification_sources CONFIGURE_DEPENDS verification/*.cpp)
 
-set(QUSI_TEST_DEPS qusi_meshgen qusi_reports qusi_runner qusi_verification qusi_cases qusi_integrators qusi_core qusi_contact qusi_geom)
+set(QUSI_TEST_DEPS qusi_ensemble qusi_meshgen qusi_reports qusi_runner qusi_verification qusi_cases qusi_integrators qusi_core qusi_contact qusi_geom)
 # The CLI unit tests run the qusi program built here, unless QUSI_CLI_BINARY names another build's
 # (the sanitizer tier in ./qusi test points it at the ci build's, docs/testing.md, so that it need
 # not compile the program's CLI11-heavy sources a second time).
@@ -43,6 +43,16 @@ if(unit_sources)
   target_link_libraries(qusi_unit_tests PRIVATE hdf5::hdf5)
   target_compile_definitions(qusi_unit_tests PRIVATE QUSI_BINARY="${cli_binary}"
                                                      QUSI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # test_ensemble.cpp runs the program under mpirun (empty when MPI was not found: that test
+  # then fails, saying what to install) and reads ensemble.json.
+  if(QUSI_MPI)
+    set(qusi_test_mpi_build 1)
+  else()
+    set(qusi_test_mpi_build 0)
+  endif()
+  target_compile_definitions(qusi_unit_tests PRIVATE QUSI_MPIEXEC="${MPIEXEC_EXECUTABLE}"
+                                                     QUSI_TEST_MPI_BUILD=${qusi_test_mpi_build})
+  target_link_libraries(qusi_unit_tests PRIVATE nlohmann_json::nlohmann_json)
 endif()
 if(property_sources)
   qusi_test(qusi_property_tests LABEL property SOURCES ${property_sources} DEPS ${QUSI_TEST_DEPS})

@@ -4,6 +4,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <vector>
 
@@ -89,6 +90,23 @@ std::string format_number(double value) {
   std::array<char, 64> buf{};
   const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), value);
   return std::string(buf.data(), res.ptr);
+}
+
+std::string basic_string(std::string_view s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) {
+      std::array<char, 8> buf{};
+      std::snprintf(buf.data(), buf.size(), "\\u%04x", static_cast<unsigned>(ch));
+      out += buf.data();
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
 }
 
 Site at(Site site, const toml::node& node) noexcept {

@@ -39,6 +39,10 @@ int line_of(const toml::key& key) noexcept;
 /// "2e+06", "inf", "nan".
 std::string format_number(double value);
 
+/// s as a TOML basic string ("..." with \\, \" and control characters escaped), which is also
+/// a JSON string.
+std::string basic_string(std::string_view s);
+
 /// Where a value sits, for messages.
 struct Site {
   std::string_view file;   ///< file name as given to the parser

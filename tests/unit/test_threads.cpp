@@ -18,6 +18,7 @@
 #include "integrators/driver.hpp"
 #include "integrators/registry.hpp"
 #include "tests/support/cli.hpp"
+#include "tests/support/h5_contents.hpp"
 
 namespace qusi {
 namespace {
@@ -64,37 +65,8 @@ east = 30.0
 north = 10.0
 )";
 
-struct Dataset {
-  std::string type;  ///< the file type's description, for the message
-  std::vector<unsigned char> bytes;
-};
-
-// Every dataset of an HDF5 file by path, with its raw bytes in the file's own type.
-std::map<std::string, Dataset> read_datasets(const fs::path& file) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  EXPECT_GE(f, 0) << file;
-  std::map<std::string, Dataset> out;
-  const auto visit = [](hid_t root, const char* name, const H5O_info_t* info,
-                        void* data) -> herr_t {
-    if (info->type != H5O_TYPE_DATASET) return 0;
-    const hid_t d = H5Dopen2(root, name, H5P_DEFAULT);
-    const hid_t type = H5Dget_type(d);
-    const hid_t space = H5Dget_space(d);
-    const auto points = static_cast<std::size_t>(H5Sget_simple_extent_npoints(space));
-    Dataset ds;
-    ds.type = std::to_string(H5Tget_class(type)) + "/" + std::to_string(H5Tget_size(type));
-    ds.bytes.resize(points * H5Tget_size(type));
-    if (points > 0) H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, ds.bytes.data());
-    (*static_cast<std::map<std::string, Dataset>*>(data))[name] = std::move(ds);
-    H5Sclose(space);
-    H5Tclose(type);
-    H5Dclose(d);
-    return 0;
-  };
-  H5Ovisit2(f, H5_INDEX_NAME, H5_ITER_INC, visit, &out, H5O_INFO_BASIC);
-  H5Fclose(f);
-  return out;
-}
+using testing::read_datasets;
+using Dataset = testing::RawValue;
 
 class ThreadsTest : public ::testing::Test {
  protected:
