@@ -249,6 +249,61 @@ seeds = [5]
   EXPECT_FALSE(fs::exists(dir_ / "out/meshes/seed-5/error.txt"));
 }
 
+TEST_F(EnsembleSpecTest, ResultRowsKeepTheDiagnosticsInOrderAndTheSummaryShowsThem) {
+  const ens::EnsembleSpec s = parse(std::string(kHead) + R"([[vary]]
+key = "forcing.wind.north"
+values = [-10.0, -20.0]
+)");
+  ens::MemberResult r;
+  r.index = 1;
+  r.parameters = {{"forcing.wind.north", "-20"}};
+  r.output = "members/001/run.h5";
+  r.log = "members/001/log.txt";
+  r.diagnostics = {{"arch_formed", 0.0},
+                   {"arch_formation_time_s", std::nan("")},
+                   {"arch_position_m", 1.5e4},
+                   {"mean_area_flux_m2_s", 12.5}};
+  r.wall_s = 2.5;
+  r.steps = 40;
+  r.rank = 1;
+  const std::string text = ens::result_json(r);
+  const nlohmann::ordered_json j = nlohmann::ordered_json::parse(text);
+  // In RunSummary's order, not sorted; NaN (no arch) is null.
+  std::vector<std::string> names;
+  for (const auto& [k, v] : j.at("diagnostics").items()) names.push_back(k);
+  EXPECT_EQ(names, (std::vector<std::string>{"arch_formed", "arch_formation_time_s",
+                                             "arch_position_m", "mean_area_flux_m2_s"}));
+  EXPECT_TRUE(j.at("diagnostics").at("arch_formation_time_s").is_null());
+  EXPECT_EQ(j.at("parameters").at("forcing.wind.north").get<double>(), -20.0);
+  const ens::MemberResult back = ens::result_from_json(text);
+  ASSERT_EQ(back.diagnostics.size(), 4u);
+  EXPECT_TRUE(std::isnan(back.diagnostics[1].second));
+  EXPECT_EQ(back.diagnostics[2], r.diagnostics[2]);
+  EXPECT_EQ(back.rank, 1);
+  EXPECT_FALSE(back.error);
+  ens::MemberResult failed = r;
+  failed.index = 0;
+  failed.diagnostics.clear();
+  failed.output.clear();
+  failed.exit_status = 3;
+  failed.error = "NaN | in element 4";
+  ens::write_summary(s, {failed, back}, dir_ / "sum", 2, 9.0);
+  const auto summary = nlohmann::json::parse(testing::slurp(dir_ / "sum/ensemble.json"));
+  EXPECT_EQ(summary.at("ranks").get<int>(), 2);
+  EXPECT_EQ(summary.at("failed").get<int>(), 1);
+  EXPECT_EQ(summary.at("rows").size(), 2u);
+  EXPECT_TRUE(summary.at("rows").at(0).at("output").is_null());
+  EXPECT_EQ(summary.at("spec").at("vary").at(0).at("values").at(1).get<double>(), -20.0);
+  const std::string md = testing::slurp(dir_ / "sum/ensemble.md");
+  EXPECT_HAS(md,
+             "| member | seed | forcing.wind.north | exit | steps | wall (s) | arch_formed | "
+             "arch_formation_time_s | arch_position_m | mean_area_flux_m2_s | rank | output | "
+             "error |");
+  EXPECT_HAS(md,
+             "| 1 | — | -20 | 0 | 40 | 2.5 | 0 | — | 15000 | 12.5 | 1 | `members/001/run.h5` |");
+  EXPECT_HAS(md, "NaN \\| in element 4");  // a bar inside a cell is escaped
+}
+
 // ---- overrides ---------------------------------------------------------------------------------
 
 constexpr const char* kCase = R"([case]
