@@ -19,6 +19,7 @@ show says so instead of failing. Figures follow the report's conventions (report
 import json
 import math
 import os
+import textwrap
 
 DPI = 150
 MIN_FONT_PT = 9
@@ -125,8 +126,9 @@ def _has_arch(row):
 
 
 def _say(ax, text):
-    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", wrap=True,
-            fontsize=MIN_FONT_PT)
+    """A panel with nothing to draw says why, wrapped to stay inside the smallest panel."""
+    ax.text(0.5, 0.5, textwrap.fill(text, 36), transform=ax.transAxes, ha="center",
+            va="center", fontsize=MIN_FONT_PT)
     ax.set_xticks([])
     ax.set_yticks([])
 

@@ -133,10 +133,12 @@ def test_without_diagnostics_the_plots_say_so(tmp_path):
     summary = ensemble.load_summary(str(tmp_path))
     plt = ensemble._style()
     fig = ensemble.figure_area_flux(plt, str(tmp_path), summary)
-    assert any("no member has an ice area flux" in t.get_text() for t in fig.axes[0].texts)
+    said = " ".join(t.get_text().replace("\n", " ") for t in fig.axes[0].texts)
+    assert "no member has an ice area flux" in said
     plt.close(fig)
     fig = ensemble.figure_arch_vs_parameters(plt, summary)
-    assert any("no member has arch diagnostics" in t.get_text() for t in fig.axes[0].texts)
+    said = " ".join(t.get_text().replace("\n", " ") for t in fig.axes[0].texts)
+    assert "no member has arch diagnostics" in said
     plt.close(fig)
 
 
