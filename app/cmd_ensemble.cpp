@@ -153,6 +153,14 @@ class Comm {
 #endif
     return {text};
   }
+  /// Ends every rank of the job (MPI_Abort); nothing without MPI.
+  void abort(int code) const {
+#ifdef QUSI_HAVE_MPI
+    if (mpi_) MPI_Abort(MPI_COMM_WORLD, code);
+#else
+    (void)code;
+#endif
+  }
   void finalize() {
 #ifdef QUSI_HAVE_MPI
     if (mpi_) MPI_Finalize();
@@ -375,14 +383,12 @@ int run_ensemble(const EnsembleArgs& a) {
     if (!a.no_plots) draw_plots(out, a.quiet);
     return failed > 0 ? kChecksFailed : kOk;
   } catch (const std::exception& e) {
-#ifdef QUSI_HAVE_MPI
     // A failure on one rank after the start (a folder that cannot be written) would leave the
     // others waiting at the next barrier for ever: end the whole job instead.
     if (started && comm.mpi()) {
       std::cerr << "qusi: error on rank " << rank << ": " << e.what() << "; aborting the job\n";
-      MPI_Abort(MPI_COMM_WORLD, kInternalError);
+      comm.abort(kInternalError);
     }
-#endif
     // Before the start every rank meets the same bad input; rank 0 alone reports it.
     if (rank != 0)
       return dynamic_cast<const InputError*>(&e) != nullptr ? kBadInput : kInternalError;
