@@ -324,9 +324,17 @@ int run_ensemble(const EnsembleArgs& a) {
     mo.rank = rank;
     std::string rows;
     int local_failed = 0;
+    bool stopped = false;  // a member was interrupted (Ctrl-C, a batch system's SIGTERM)
     for (const ens::Member& m : members) {
       if (alone ? m.index != a.member : m.index % comm.size() != rank) continue;
-      const ens::MemberResult r = ens::run_member(spec, m, out, count, mo);
+      // After an interrupt the rank's other members are not started, but still get their row,
+      // so that the summary (written when the ranks meet) says what is missing.
+      const ens::MemberResult r =
+          stopped ? ens::not_run(m, out, count, rank,
+                                 "not run: the ensemble was interrupted by a signal before this "
+                                 "member started")
+                  : ens::run_member(spec, m, out, count, mo);
+      stopped = stopped || r.interrupted;
       local_failed += r.exit_status != 0 ? 1 : 0;
       if (!a.quiet) {
         std::cerr << "qusi ensemble: rank " << rank << ": member " << m.index << " "

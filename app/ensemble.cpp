@@ -553,6 +553,7 @@ MemberResult run_member(const EnsembleSpec& spec, const Member& member, const fs
     r.steps = s.steps;
     r.diagnostics = s.diagnostics;
     if (s.interrupted) {
+      r.interrupted = true;
       fail(kRunFault, "run stopped", "interrupted by a signal; the state at the stop is saved");
     } else if (s.checks_failed) {
       fail(kChecksFailed, "error",
@@ -572,6 +573,21 @@ MemberResult run_member(const EnsembleSpec& spec, const Member& member, const fs
   log << "exit status " << r.exit_status << "\n";
   write_atomic(dir / "log.txt", log.str());
   write_atomic(dir / "result.json", result_json(r) + "\n");
+  return r;
+}
+
+MemberResult not_run(const Member& member, const fs::path& out, int member_count, int rank,
+                     const std::string& reason) {
+  MemberResult r;
+  r.index = member.index;
+  r.parameters = member.parameters;
+  r.seed = member.seed;
+  r.rank = rank;
+  r.log = (member_dir(out, member.index, member_count) / "log.txt")
+              .lexically_relative(out)
+              .generic_string();
+  r.exit_status = kRunFault;
+  r.error = reason;
   return r;
 }
 

@@ -99,6 +99,9 @@ struct MemberResult {
   int exit_status = 0;  ///< what `qusi run` would have returned (app/exit_codes.hpp)
   std::optional<std::string> error;
   int rank = 0;
+  /// Stopped by SIGINT, SIGTERM or SIGHUP (its state saved in a stop frame); not in the JSON
+  /// row (exit_status 3 and the error say it there). The command starts no more members then.
+  bool interrupted = false;
 };
 
 struct MemberOptions {
@@ -113,6 +116,10 @@ struct MemberOptions {
 MemberResult run_member(const EnsembleSpec& spec, const Member& member,
                         const std::filesystem::path& out, int member_count,
                         const MemberOptions& options);
+
+/// The row of a member that was not started (exit status 3, the reason as its error).
+MemberResult not_run(const Member& member, const std::filesystem::path& out, int member_count,
+                     int rank, const std::string& reason);
 
 /// A result as one line of JSON and back (how ranks send their rows to rank 0).
 std::string result_json(const MemberResult& r);
