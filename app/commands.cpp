@@ -12,6 +12,7 @@ void register_commands(CLI::App& app, Commands& commands) {
   register_compare(app, commands);
   register_plot(app, commands);
   register_diagnose(app, commands);
+  register_ensemble(app, commands);
 }
 
 }  // namespace qusi::app

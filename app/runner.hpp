@@ -74,9 +74,14 @@ struct RunSummary {
   bool checks_failed = false;
   std::string stop_reason;
   /// Named scalar results of the case's diagnostics, in a fixed order; empty when the case has
-  /// none ([diagnostics.arch]: ArchSummary::scalars, cases/arch_diagnostics.hpp).
+  /// none ([diagnostics.arch]: ArchSummary::scalars, cases/arch_diagnostics.hpp). The ensembles
+  /// write every entry into their summary (docs/ensembles.md).
   std::vector<std::pair<std::string, double>> diagnostics;
 };
+
+/// What `qusi run` prints after a run (steps, wall time, output, bonds, energy budget,
+/// contacts), without the warnings; the ensembles write the same into each member's log.
+std::string run_summary_text(const std::string& case_name, const RunSummary& s);
 
 /// The scale the budget residual is measured against: the largest of |E(0)|, |E(t_end)|, the
 /// inputs and the losses at the end.

@@ -39,6 +39,10 @@ int line_of(const toml::key& key) noexcept;
 /// "2e+06", "inf", "nan".
 std::string format_number(double value);
 
+/// s as a TOML basic string ("..." with \\, \" and control characters escaped), which is also
+/// a JSON string.
+std::string basic_string(std::string_view s);
+
 /// Where a value sits, for messages.
 struct Site {
   std::string_view file;   ///< file name as given to the parser
@@ -47,7 +51,9 @@ struct Site {
   int line = 0;            ///< 0: unknown
 };
 
-/// The site with the line of a node (or key).
+/// The site with the line of a node (or key). A node whose source is another file than
+/// site.file (a command-line override: its source is named after it) gets that source as the
+/// file and no line.
 Site at(Site site, const toml::node& node) noexcept;
 /// The site with another key (the line is kept).
 Site with_key(Site site, std::string_view key) noexcept;
