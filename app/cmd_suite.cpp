@@ -12,8 +12,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -21,8 +23,12 @@
 #include "app/dense_pack_run.hpp"
 #include "app/exit_codes.hpp"
 #include "app/runner.hpp"
+#include "cases/case_config.hpp"
+#include "core/model/element_file.hpp"
 #include "core/model/errors.hpp"
 #include "core/model/version.hpp"
+#include "meshgen/mesh.hpp"
+#include "meshgen/spec.hpp"
 #include "reports/regression.hpp"
 #include "verification/analytic_cases.hpp"
 #include "verification/audits.hpp"
@@ -115,6 +121,101 @@ std::string count(int failed, int total, const char* what) {
   return std::to_string(total - failed) + "/" + std::to_string(total) + " " + what;
 }
 
+using AddMetric = std::function<void(const std::string&, double, double, const std::string&)>;
+
+// The Bering Strait ice arch (cases/bering-arch.toml) on its mesh, generated here with the
+// spec's seed: the full tier runs the case's four days, the fast tier its first 6 h with the
+// formation test shortened to match. Checks of what the case is for (ice flows, the pack jams
+// upstream of the narrows, bonds fail, the budget closes to a stated limit) and, in the fast
+// tier, metrics for the regression baseline.
+json run_arch_case(const fs::path& dir, bool fast, const AddMetric& add_metric, Tally& tally) {
+  const auto t_row = std::chrono::steady_clock::now();
+  const fs::path cases_dir = fs::path(QUSI_REPORTS_DIR).parent_path() / "cases";
+  const std::string name = fast ? "bering-arch-6h" : "bering-arch";
+  json entry = {{"name", name},
+                {"kind", "arch"},
+                {"case", "bering-arch"},
+                {"summary", fast ? "the Bering Strait arch case, its first 6 h (fast tier)"
+                                 : "the Bering Strait arch case, four days (full tier)"},
+                {"failure", ""},
+                {"result", ""}};
+  std::vector<verification::Check> checks;
+  try {
+    const fs::path mesh = dir / "runs" / "bering-arch-elements.toml";
+    const meshgen::MeshSpec spec = meshgen::read_mesh_spec(cases_dir / "mesh/bering-arch.toml");
+    model::write_element_file(mesh, meshgen::generate_mesh(spec).file);
+    std::vector<cases::CaseOverride> ov{
+        {"elements.file", "\"" + mesh.generic_string() + "\"", {}, "qusi suite"}};
+    if (fast) {
+      for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
+               {"time.t_end_s", "21600.0"},
+               {"output.interval_s", "900.0"},
+               {"diagnostics.arch.window_s", "3600.0"},
+               {"diagnostics.arch.min_duration_s", "3600.0"}}) {
+        ov.push_back({k, v, {}, "qusi suite"});
+      }
+    }
+    const cases::CaseConfig config = cases::read_case_file(cases_dir / "bering-arch.toml", ov);
+    RunOptions o;
+    o.output = dir / "runs" / (name + ".h5");
+    o.overwrite = true;
+    const RunSummary r = run_case(config, o);
+    std::map<std::string, double> d(r.diagnostics.begin(), r.diagnostics.end());
+    entry["h5"] = "runs/" + name + ".h5";
+    entry["steps"] = r.steps;
+    entry["t_end_s"] = r.t_end_s;
+    json dj = json::object();
+    for (const auto& [k, v] : r.diagnostics) dj[k] = number(v);
+    entry["diagnostics"] = dj;
+    entry["residual_fraction"] = number(r.residual_fraction);
+    entry["warnings"] = r.warnings;
+    const auto check = [&](std::string what, double value, double limit, bool pass,
+                           std::string why) {
+      checks.push_back({std::move(what), value, limit, pass, std::move(why)});
+    };
+    check("ice flows through the narrows (net area, m2)", d["total_area_m2"], 0.0,
+          d["total_area_m2"] > 0.0,
+          "the wind drives the broken ice south through the strait within hours");
+    check("a stationary pack holds upstream of the narrows (arch position, m)",
+          d["arch_position_m"], 0.0,
+          std::isfinite(d["arch_position_m"]) && d["arch_position_m"] < 0.0,
+          "the Chukchi pack jams north of the narrows (60 km in the four-day run); NaN or a "
+          "downstream edge means it flowed through or no pack stopped");
+    check("bonds fail at the strait (fraction of the initial bonds)", d["failed_bond_fraction"],
+          0.01, d["failed_bond_fraction"] > 0.01 && d["failed_bond_fraction"] < 0.9,
+          "the pack breaks at the strait's corners and holds elsewhere: 18 % fail in four days; "
+          "none or nearly all would be another regime");
+    check("energy budget residual / largest budget term", r.residual_fraction, 0.02,
+          r.residual_fraction < 0.02,
+          "1.3 % over the four days of this dense frictional pack with text-euler at dt = 0.5 s "
+          "(docs/arch-diagnostics.md); a missed or energy-injecting contact gives tens of %");
+    if (!fast) {
+      check("an arch forms (docs/arch-diagnostics.md test)", d["arch_formed"], 1.0,
+            d["arch_formed"] == 1.0,
+            "the narrows clear in about three days and stay clear: formation at 3.0 d");
+    } else {
+      // Deterministic for any thread count (DESIGN.md); 1e-6 allows a reordered sum, not a
+      // changed law, mesh or diagnostic.
+      for (const char* k : {"total_area_m2", "arch_position_m", "failed_bond_fraction"}) {
+        add_metric(std::string("arch/") + name + "/" + k, d[k], 1e-6 * std::abs(d[k]),
+                   "bitwise reproducible run; 1e-6 relative allows a reordered sum, not a changed "
+                   "law, mesh or diagnostic");
+      }
+    }
+  } catch (const std::exception& e) {
+    entry["failure"] = e.what();
+    ++tally.failed;
+  }
+  json cj = json::array();
+  for (const auto& k : checks) cj.push_back(check_json(k));
+  entry["checks"] = cj;
+  entry["pass"] = entry["failure"].get<std::string>().empty() && failed_of(checks) == 0;
+  entry["result"] = count(failed_of(checks), static_cast<int>(checks.size()), "checks");
+  entry["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_row).count();
+  tally.add(checks);
+  return entry;
+}
+
 struct SuiteArgs {
   std::string out = "reports/out";
   std::string baseline = "reports/baseline/summary.json";
@@ -131,7 +232,7 @@ int run_suite(const SuiteArgs& args) {
   // leaves them to the ctest verification tier, which runs the same rows.
   const std::span<const verification::DensePackRow> dense =
       args.fast ? std::span<const verification::DensePackRow>{} : verification::dense_pack_rows();
-  Progress progress(static_cast<int>(idealised.size() + analytic.size() + dense.size()) + 2);
+  Progress progress(static_cast<int>(idealised.size() + analytic.size() + dense.size()) + 3);
   json summary = {
       {"format", "qusi-suite-summary"},
       {"format_version", 1},
@@ -295,6 +396,16 @@ int run_suite(const SuiteArgs& args) {
                       ? count(failed_of(checks), static_cast<int>(checks.size()), "checks")
                       : "run failed",
                   wall);
+    cases.push_back(entry);
+  }
+  // The realistic case: the Bering Strait ice arch (issue 16, docs/arch-diagnostics.md).
+  {
+    json entry = run_arch_case(dir, args.fast, add_metric, tally);
+    if (!entry["failure"].get<std::string>().empty()) all_ran = false;
+    progress.line("arch", entry["name"].get<std::string>(), entry["pass"].get<bool>(),
+                  entry["failure"].get<std::string>().empty() ? entry["result"].get<std::string>()
+                                                              : "run failed",
+                  entry["wall_s"].get<double>());
     cases.push_back(entry);
   }
   summary["cases"] = cases;
