@@ -111,3 +111,29 @@ if(QUSI_SYSTEM_PYTHON AND QUSI_NCDUMP)
     FIXTURES_REQUIRED "qusi_storm_h5netcdf;qusi_storm_expected"
     ENVIRONMENT "QUSI_STORM_WIND=${storm_dir}/era5-storm-h5netcdf.nc;QUSI_STORM_OCEAN=${storm_dir}/cmems-storm-h5netcdf.nc;QUSI_STORM_EXPECTED=${storm_dir}/expected.txt")
 endif()
+
+# The quick tier of the Bering Strait arch (issue 16): two mesh seeds, 2 h each, under
+# `mpirun -n 2` (flags for root in a container on 2 cores, docs/ensembles.md "MPI"), checked by
+# tests/ensemble/check_quick_arch.py. Without MPI the test fails rather than skips.
+if(TARGET qusi)
+  set(arch_quick_dir ${CMAKE_BINARY_DIR}/arch-quick)
+  if(QUSI_MPI AND MPIEXEC_EXECUTABLE)
+    add_test(NAME arch-ensemble-quick
+      COMMAND ${CMAKE_COMMAND} -E env OMPI_MCA_btl_vader_single_copy_mechanism=none
+              ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe --bind-to none
+              --mca btl self,vader -n 2 $<TARGET_FILE:qusi> ensemble
+              ${PROJECT_SOURCE_DIR}/cases/ensembles/bering-arch-quick.toml --out ${arch_quick_dir}
+              --overwrite --threads 1 --no-plots --quiet)
+  else()
+    add_test(NAME arch-ensemble-quick
+      COMMAND sh -c "echo 'arch-ensemble-quick needs MPI: install libopenmpi-dev and openmpi-bin (scripts/install-deps.sh) and configure with QUSI_MPI=ON' >&2; exit 1")
+  endif()
+  add_test(NAME arch-ensemble-quick-check
+    COMMAND ${QUSI_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/ensemble/check_quick_arch.py
+            ${arch_quick_dir})
+  set_tests_properties(arch-ensemble-quick PROPERTIES LABELS verification
+    FIXTURES_SETUP qusi_arch_quick TIMEOUT 900)
+  set_tests_properties(arch-ensemble-quick-check PROPERTIES LABELS verification
+    FIXTURES_REQUIRED qusi_arch_quick)
+endif()
+
