@@ -79,7 +79,9 @@ def key_axis(key, values):
             if unit in ("°",) or "⁻" in unit or "²" in unit:
                 return 1.0, f"{key[:-len(suffix)]} ({unit})"
             return scale, f"{key[:-len(suffix)]} ({prefix}{unit})"
-    if scale == 1.0:
+    finite = [abs(v) for v in values if v is not None and math.isfinite(v) and v != 0]
+    # A plain number (a coefficient, a speed in m/s) reads best as it is between 1e-3 and 1e3.
+    if scale == 1.0 or (finite and 1e-3 <= max(finite) < 1e3):
         return 1.0, key
     return scale, f"{key} (×{scale:g})"
 
@@ -185,11 +187,17 @@ def figure_arch_vs_parameters(plt, summary):
             key = keys[j]
             formed = [r for r in rows if _diag(r, "arch_formed") >= 0.5
                       and math.isfinite(_diag(r, name))]
+            # The pack's edge exists without a formed arch (the flux has not stopped yet, or
+            # the run is too short for the test): shown open, so a short ensemble still shows
+            # where each member's pack stands.
+            edge_only = [r for r in rows if name == "arch_position_m"
+                         and _diag(r, "arch_formed") < 0.5 and math.isfinite(_diag(r, name))]
             values = [r["parameters"].get(key) for r in rows]
             numeric = _numeric(values)
             xscale, xlabel = key_axis(key, values) if numeric else (1.0, key)
             ys = [_diag(r, name) for r in formed]
-            yscale, yprefix = si_scale(ys)
+            ys_edge = [_diag(r, name) for r in edge_only]
+            yscale, yprefix = si_scale(ys + ys_edge)
             categories = sorted({json.dumps(v) for v in values})
 
             def x_of(r):
@@ -199,6 +207,11 @@ def figure_arch_vs_parameters(plt, summary):
             if formed:
                 ax.plot([x_of(r) for r in formed], [y / yscale for y in ys], "o",
                         color=PALETTE[0], label="arch formed")
+            if edge_only:
+                ax.plot([x_of(r) for r in edge_only], [y / yscale for y in ys_edge], "o",
+                        mfc="none", color=PALETTE[1], label="pack edge, no arch")
+            if formed or edge_only:
+                ax.legend(loc="best", fontsize=MIN_FONT_PT)
             missing = len(rows) - len(formed)
             ax.set_title(f"{quantity}" + (f" ({missing} without an arch)" if missing else ""))
             ax.set_ylabel(f"{quantity} ({yprefix}{unit})")
@@ -206,7 +219,7 @@ def figure_arch_vs_parameters(plt, summary):
             if not numeric:
                 ax.set_xticks(range(len(categories)), categories)
             ax.grid(True)
-            if not formed:
+            if not formed and not edge_only:
                 ax.text(0.5, 0.5, "no member formed an arch", transform=ax.transAxes,
                         ha="center", va="center", fontsize=MIN_FONT_PT)
     fig.suptitle(f"{summary['name']}: arch against the varied keys")
