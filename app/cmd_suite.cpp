@@ -474,6 +474,14 @@ int run_suite(const SuiteArgs& args) {
 
   int code = pass ? kOk : kChecksFailed;
   if (!args.no_report) {
+    // The report's floe and arch pictures use this build's Python bindings (qusi._core, for
+    // the shorelines), not whichever build python/qusi would find first, which may be stale.
+    std::error_code ec;
+    const fs::path own_core =
+        fs::read_symlink("/proc/self/exe", ec).parent_path().parent_path() / "python" / "qusi";
+    if (std::getenv("QUSI_CORE_DIR") == nullptr && !ec && fs::is_directory(own_core, ec)) {
+      setenv("QUSI_CORE_DIR", own_core.c_str(), 1);
+    }
     const std::string cmd =
         "/usr/bin/python3 '" QUSI_REPORTS_DIR "/make_report.py' '" + dir.string() + "'";
     if (std::system(cmd.c_str()) != 0) {
