@@ -271,9 +271,9 @@ class _Drawing:
                 if (self.driven & (motion == code)).any():
                     handles.append(mpatches.Patch(facecolor="none", edgecolor="0.5",
                                                   hatch="///", label=name))
-                missing = np.isnan(self.field.values(run, self.frame0)[self.ice]).any()
-                if self.field.missing and missing:
-                    handles.append(mpatches.Patch(color=MISSING_COLOUR, label=self.field.missing))
+            missing = np.isnan(self.field.values(run, self.frame0)[self.ice]).any()
+            if self.field.missing and missing:
+                handles.append(mpatches.Patch(color=MISSING_COLOUR, label=self.field.missing))
             if handles:
                 # Below the axes, so that it hides no element.
                 # (32 pt below the axes: under the tick labels and the x label).

@@ -119,3 +119,18 @@ def test_diagnose_writes_the_group_into_an_existing_run(arch_file, work):
         for k in ("cumulative_area_m2", "arch_position_m", "arch_edge_m"):
             assert np.array_equal(a["diagnostics/arch"][k][()], b["diagnostics/arch"][k][()],
                                   equal_nan=True), k
+
+
+def test_a_field_without_values_is_named_once_in_the_legend(arch_file):
+    # The floes are unbonded, so "damage" has no value anywhere: one "no bonds" entry, whatever
+    # the number of motion kinds listed before it (it was once appended per kind).
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import qusi
+    import qusi.plot
+
+    with qusi.open(arch_file) as run:
+        ax = qusi.plot.snapshot(run, color="damage")
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels.count("no bonds") == 1, labels
