@@ -65,6 +65,9 @@ endif()
 if(verification_sources)
   qusi_test(qusi_verification_tests LABEL verification SOURCES ${verification_sources}
             DEPS ${QUSI_TEST_DEPS})
+  # test_contact_check_cases.cpp reads the arch case and its mesh spec from the source tree.
+  target_compile_definitions(qusi_verification_tests PRIVATE
+                             QUSI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # The storm forcing script (scripts/make-storm-forcing.py) end to end: it writes an ERA5-style

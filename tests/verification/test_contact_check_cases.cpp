@@ -11,15 +11,27 @@
 #include <set>
 #include <string>
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <vector>
+
 #include "app/runner.hpp"
+#include "cases/case_config.hpp"
 #include "cases/case_library.hpp"
+#include "core/model/element_file.hpp"
 #include "core/model/errors.hpp"
+#include "meshgen/mesh.hpp"
+#include "meshgen/spec.hpp"
 
 namespace qusi {
 namespace {
 
 // The shipped cases that need generated data, and the data.
-const std::set<std::string> kNeedsGeneratedData = {"bering-wind"};
+// (bering-arch runs on its generated mesh in the test below; its storm variant also needs the
+// storm files of scripts/make-storm-forcing.py.)
+const std::set<std::string> kNeedsGeneratedData = {"bering-wind", "bering-arch",
+                                                   "bering-arch-storm"};
 // The scale case (10^6 elements, issue 14): one brute-force check is 5e11 pair tests, and the
 // world alone takes a gigabyte; sheet-wind checks the same lattice at 1,024 elements.
 const std::set<std::string> kTooLarge = {"sheet-1m"};
@@ -90,6 +102,32 @@ TEST(CheckContacts, ADroppedCandidateStopsTheRunNamingPairTimeAndArea) {
   // Without the check the same run goes on to its end.
   opt.check_contacts = false;
   EXPECT_NO_THROW(app::run_case(config, opt));
+}
+
+TEST(CheckContacts, TheBeringArchCasePassesOnItsGeneratedMesh) {
+  // The arch case's mesh (cases/mesh/bering-arch.toml, seed 1) made here, then the case's first
+  // 300 steps with the brute-force check: the strait's pack starts to break in them (the coast
+  // bonds and the corners fail within the first minutes), where a missed contact would show.
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("qusi-arch-check-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path mesh = dir / "elements.toml";
+  model::write_element_file(
+      mesh, meshgen::generate_mesh(meshgen::read_mesh_spec(std::filesystem::path(QUSI_SOURCE_DIR) /
+                                                           "cases/mesh/bering-arch.toml"))
+                .file);
+  const std::vector<cases::CaseOverride> ov{
+      {"elements.file", "\"" + mesh.generic_string() + "\"", {}, "the test"}};
+  const cases::CaseConfig config =
+      cases::read_case_file(std::filesystem::path(QUSI_SOURCE_DIR) / "cases/bering-arch.toml", ov);
+  app::RunOptions opt;
+  opt.write_output = false;
+  opt.check_contacts = true;
+  opt.t_end_s = 300.0 * config.time.dt_s;
+  const app::RunSummary s = app::run_case(config, opt);
+  EXPECT_EQ(s.steps, 300);
+  EXPECT_LT(s.bonds_final, s.bonds_initial);  // failures happened inside the checked steps
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
