@@ -30,15 +30,7 @@ void register_diagnose(CLI::App& app, Commands& commands) {
       ->check(CLI::ExistingFile);
   cmd->callback([args, &commands] {
     commands.action = [args] {
-      const bool is_file = std::filesystem::exists(args->case_file);
-      std::optional<cases::CaseConfig> shipped;
-      if (!is_file) shipped = cases::find_case(args->case_file);
-      if (!is_file && !shipped) {
-        throw InputError(args->case_file +
-                         ": no such case file, and no shipped case of that name "
-                         "(qusi list cases)");
-      }
-      const cases::CaseConfig config = is_file ? cases::read_case_file(args->case_file) : *shipped;
+      const cases::CaseConfig config = cases::load_case(args->case_file);
       if (!config.arch.enabled) {
         throw InputError(args->case_file +
                          ": the case has no diagnostics to compute; allowed: a case with a "

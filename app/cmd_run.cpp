@@ -73,21 +73,12 @@ void register_run(CLI::App& app, Commands& commands) {
   cmd->callback([args, &commands] {
     commands.action = [args] {
       if (args->threads > 0) model::set_thread_count(args->threads);
-      // A path to a case file, or the name of a case shipped with the program (qusi list cases).
-      const bool is_file = std::filesystem::exists(args->case_file);
       std::vector<cases::CaseOverride> overrides;
       for (const std::string& text : args->set) {
         overrides.push_back(cases::parse_case_override(text, "override"));
       }
-      std::optional<cases::CaseConfig> shipped;
-      if (!is_file) shipped = cases::find_case(args->case_file, overrides);
-      if (!is_file && !shipped) {
-        throw InputError(args->case_file +
-                         ": no such case file, and no shipped case of that name "
-                         "(qusi list cases)");
-      }
-      const cases::CaseConfig config =
-          is_file ? cases::read_case_file(args->case_file, overrides) : *shipped;
+      // A path to a case file, or the name of a case shipped with the program (qusi list cases).
+      const cases::CaseConfig config = cases::load_case(args->case_file, overrides);
       RunOptions opt;
       if (!args->integrator.empty()) opt.integrator = args->integrator;
       if (args->dt > 0) opt.dt_s = args->dt;

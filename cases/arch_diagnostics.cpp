@@ -246,6 +246,13 @@ ArchSummary analyse_arch_run(const std::filesystem::path& run_file,
     const bool has_contacts = file.exists("contacts/frame_start");
     const std::size_t contact_frames =
         has_contacts ? std::min(frames, file.open_dataset("contacts/frame_start").rows()) : 0;
+    // Opened once: the loop below reads one frame's rows of each.
+    h5::Dataset contact_start, contact_count, contact_sigma;
+    if (contact_frames > 0) {
+      contact_start = file.open_dataset("contacts/frame_start");
+      contact_count = file.open_dataset("contacts/contact_count");
+      contact_sigma = file.open_dataset("contacts/sigma_n_Pa");
+    }
     const bool has_bonds = file.exists("restart/bond_start");
     const std::size_t bond_frames =
         has_bonds ? std::min(frames, file.open_dataset("restart/bond_start").rows()) : 0;
@@ -287,14 +294,12 @@ ArchSummary analyse_arch_run(const std::filesystem::path& run_file,
       double sum = 0.0, top = kNaN;
       std::size_t count = 0;
       if (k < contact_frames) {
-        const auto s0 = file.open_dataset("contacts/frame_start").read_rows<std::int64_t>(k, k + 1);
-        const auto c0 =
-            file.open_dataset("contacts/contact_count").read_rows<std::int64_t>(k, k + 1);
+        const auto s0 = contact_start.read_rows<std::int64_t>(k, k + 1);
+        const auto c0 = contact_count.read_rows<std::int64_t>(k, k + 1);
         const auto b = static_cast<std::size_t>(s0.values[0]);
         count = static_cast<std::size_t>(c0.values[0]);
         if (count > 0) {
-          const auto sigma =
-              file.open_dataset("contacts/sigma_n_Pa").read_rows<double>(b, b + count).values;
+          const auto sigma = contact_sigma.read_rows<double>(b, b + count).values;
           top = -std::numeric_limits<double>::infinity();
           for (double s : sigma) {
             sum += s;

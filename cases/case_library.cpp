@@ -1,5 +1,7 @@
 #include "cases/case_library.hpp"
 
+#include "core/model/errors.hpp"
+
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -43,6 +45,16 @@ std::optional<CaseConfig> find_case(std::string_view name,
     return config;
   }
   return std::nullopt;
+}
+
+CaseConfig load_case(const std::string& file_or_name, std::span<const CaseOverride> overrides) {
+  if (std::filesystem::exists(file_or_name)) return read_case_file(file_or_name, overrides);
+  std::optional<CaseConfig> shipped = find_case(file_or_name, overrides);
+  if (!shipped) {
+    throw InputError(file_or_name +
+                     ": no such case file, and no shipped case of that name (qusi list cases)");
+  }
+  return *std::move(shipped);
 }
 
 std::vector<std::string> case_names() {

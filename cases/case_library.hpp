@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <span>
+#include <string>
 #include <string_view>
 
 #include "cases/case_config.hpp"
@@ -24,6 +25,10 @@ std::span<const EmbeddedCase> embedded_cases() noexcept;
 /// overrides apply as in read_case_file.
 std::optional<CaseConfig> find_case(std::string_view name,
                                     std::span<const CaseOverride> overrides = {});
+
+/// A case file (a path that exists) or else a shipped case of that name, with overrides; an
+/// InputError naming the argument when it is neither. What `qusi run` and `qusi diagnose` take.
+CaseConfig load_case(const std::string& file_or_name, std::span<const CaseOverride> overrides = {});
 
 /// Names of every embedded case, sorted.
 std::vector<std::string> case_names();

@@ -12,50 +12,12 @@ import pytest
 
 from conftest import PYTHON_DIR, qusi_binary, run_case
 
-CASE = """
-[case]
-name = "arch-kinematics"
-[time]
-dt_s = 0.75
-t_end_s = 16200.0
-[output]
-interval_s = 300.0
-energy_interval_s = 600.0
-[elements]
-source = "lattice"
-[elements.lattice]
-rows = 6
-cols = 8
-side_m = 1000.0
-centre_lon_deg = 0.0
-centre_lat_deg = 0.1
-[[elements.set]]
-of_kind = "ice"
-bond = false
-[[elements.set]]
-lat_range_deg = [-90.0, 0.1]
-velocity_en_m_s = [0.0, -1.0]
-[model]
-coriolis = false
-[drag]
-water_drag_coefficient = 0.0
-air_drag_coefficient = 0.0
-[diagnostics.arch]
-section_lonlat_deg = [[-1.0, 0.0], [1.0, 0.0]]
-downstream_lonlat_deg = [0.0, -1.0]
-flux_threshold_m2_s = 1.0
-window_s = 1800.0
-min_duration_s = 3600.0
-corridor_half_width_m = 6000.0
-bins = 3
-"""
+CASE = os.path.join(os.path.dirname(PYTHON_DIR), "tests", "data", "arch", "arch-kinematics.toml")
 
 
 @pytest.fixture(scope="module")
 def arch_file(work):
-    case = work / "arch-kinematics.toml"
-    case.write_text(CASE)
-    return run_case(str(case), work / "arch.h5")
+    return run_case(CASE, work / "arch.h5")
 
 
 def test_report_draws_every_picture_and_the_summary_says_what_the_file_says(arch_file, work):
@@ -105,13 +67,12 @@ def test_cli_refuses_a_run_without_arch_diagnostics(work):
 
 
 def test_diagnose_writes_the_group_into_an_existing_run(arch_file, work):
-    case = work / "arch-kinematics.toml"
     copy = work / "arch-copy.h5"
     with open(arch_file, "rb") as src, open(copy, "wb") as dst:
         dst.write(src.read())
     with h5py.File(copy, "a") as f:
         del f["diagnostics"]
-    done = subprocess.run([qusi_binary(), "diagnose", str(case), str(copy)], capture_output=True,
+    done = subprocess.run([qusi_binary(), "diagnose", CASE, str(copy)], capture_output=True,
                           text=True)
     assert done.returncode == 0, done.stderr
     assert "arch_formed = 1" in done.stdout

@@ -172,47 +172,8 @@ TEST(ArchEdge, TheWalkStopsAtTheFirstMovingElement) {
 
 // ---- a whole run ---------------------------------------------------------------------------
 
-// 6 rows of 8 unbonded hexagons (1 km sides) centred at 0.1 N on the prime meridian; the
-// southern three rows start south at 1 m/s, the northern three at rest. No drag (the water at
-// rest would brake them), no Coriolis, so every moving centroid follows its meridian at 1 m/s and
-// crosses the equator at t = R lat / (1 m/s); the pack at rest stays.
-constexpr const char* kCase = R"(
-[case]
-name = "arch-kinematics"
-[time]
-dt_s = 0.75
-t_end_s = 16200.0
-[output]
-interval_s = 60.0
-energy_interval_s = 600.0
-[elements]
-source = "lattice"
-[elements.lattice]
-rows = 6
-cols = 8
-side_m = 1000.0
-centre_lon_deg = 0.0
-centre_lat_deg = 0.1
-[[elements.set]]
-of_kind = "ice"
-bond = false
-[[elements.set]]
-lat_range_deg = [-90.0, 0.1]
-velocity_en_m_s = [0.0, -1.0]
-[model]
-coriolis = false
-[drag]
-water_drag_coefficient = 0.0
-air_drag_coefficient = 0.0
-[diagnostics.arch]
-section_lonlat_deg = [[-1.0, 0.0], [1.0, 0.0]]
-downstream_lonlat_deg = [0.0, -1.0]
-flux_threshold_m2_s = 1.0
-window_s = 1800.0
-min_duration_s = 3600.0
-corridor_half_width_m = 6000.0
-bins = 3
-)";
+// tests/data/arch/arch-kinematics.toml (its comment says what the floes do).
+const fs::path kCase = fs::path(QUSI_SOURCE_DIR) / "tests/data/arch/arch-kinematics.toml";
 
 class ArchRun : public ::testing::Test {
  protected:
@@ -225,7 +186,7 @@ class ArchRun : public ::testing::Test {
 };
 
 TEST_F(ArchRun, FloesCrossingAtConstantSpeedGiveTheKinematicFluxAndTheArchBehindThem) {
-  const CaseConfig config = parse_case_file(kCase, "arch-kinematics.toml", dir_);
+  const CaseConfig config = read_case_file(kCase);
   app::RunOptions opt;
   opt.output = dir_ / "run.h5";
   const app::RunSummary s = app::run_case(config, opt);
